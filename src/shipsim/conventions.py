@@ -1,0 +1,89 @@
+"""Frames, signs and units: written once here and in docs/conventions.md, and tested.
+
+Interface frame (the monograph's and pydyna's, used by every public API, file, topic and plot):
+
+* Earth frame: ``x`` east, ``y`` north, metres, origin at the scenario's start point.
+* ``theta``: yaw, the angle of the bow from east, counterclockwise, radians, reported in [0, 2*pi).
+* Body frame at the centre of gravity, z up: ``u`` surge (forward, m/s), ``v`` sway (positive to PORT, m/s),
+  ``r`` yaw rate (d theta / dt, positive counterclockwise, rad/s).  Kinematics:
+  ``dx/dt = u cos(theta) - v sin(theta)``, ``dy/dt = u sin(theta) + v cos(theta)``, ``dtheta/dt = r``.
+* Rudder angle ``delta`` (rad): a POSITIVE rudder command turns the ship COUNTERCLOCKWISE (to port,
+  theta increasing), the sign of the monograph's ``/rudder_angle`` topic and yaw controller
+  (``delta = -Kp (theta - theta_d) ...``).  pydyna's own ``rudders['0'].dem_angle`` has the opposite sign
+  (appendix D.1 sends ``dem_angle = -rudder_angle``); the pydyna facade applies that flip and nothing else does.
+* Propeller rotation ``n`` in rev/s (positive ahead).
+
+Model frame (the usual ship-hydrodynamics frame, used only inside the MMG model): x forward, y starboard,
+z down, heading ``psi`` clockwise from north, ``v_s`` to starboard, ``r_s`` clockwise, and the MMG rudder
+angle ``delta_s`` positive for a starboard turn.  The conversions below are the only place these meet.
+
+Environment directions: the key names its convention.  ``toward_deg`` is the direction a current, wind or
+wave system travels toward, measured from east counterclockwise (the monograph's "acting at"); ``from_deg``
+is the nautical direction it comes from, clockwise from north.  Inside the code both become
+``toward`` in radians, from east counterclockwise.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+
+TWO_PI = 2.0 * math.pi
+KNOT = 1852.0 / 3600.0
+"""One knot in m/s."""
+G = 9.80665
+"""Standard gravity, m/s^2."""
+
+
+@numba.njit(cache=True)
+def wrap_2pi(angle: float) -> float:
+    """Wrap an angle (rad) to [0, 2*pi)."""
+    a = math.fmod(angle, TWO_PI)
+    if a < 0.0:
+        a += TWO_PI
+    if a >= TWO_PI:  # fmod of a tiny negative number plus 2 pi can round up to 2 pi
+        a -= TWO_PI
+    return a
+
+
+@numba.njit(cache=True)
+def wrap_pi(angle: float) -> float:
+    """Wrap an angle (rad) to [-pi, pi)."""
+    return wrap_2pi(angle + math.pi) - math.pi
+
+
+@numba.njit(cache=True)
+def theta_to_psi(theta: float) -> float:
+    """Yaw from east counterclockwise (interface) -> heading from north clockwise (model), rad in [0, 2pi)."""
+    return wrap_2pi(0.5 * math.pi - theta)
+
+
+@numba.njit(cache=True)
+def psi_to_theta(psi: float) -> float:
+    """Heading from north clockwise (model) -> yaw from east counterclockwise (interface), rad in [0, 2pi)."""
+    return wrap_2pi(0.5 * math.pi - psi)
+
+
+def toward_deg_to_rad(toward_deg: float) -> float:
+    """Direction of travel in degrees from east counterclockwise -> internal radians (same convention)."""
+    return wrap_2pi(math.radians(toward_deg))
+
+
+def from_deg_to_toward_rad(from_deg: float) -> float:
+    """Nautical 'coming from' direction, degrees clockwise from north -> 'toward', rad from east CCW.
+
+    A wind from north (0 deg) blows toward south: 270 deg from east counterclockwise.
+    """
+    toward_north_cw = math.radians(from_deg) + math.pi
+    return wrap_2pi(0.5 * math.pi - toward_north_cw)
+
+
+def interface_rudder_to_model(delta: float) -> float:
+    """Interface rudder (positive turns to port) -> MMG rudder (positive turns to starboard)."""
+    return -delta
+
+
+def model_rudder_to_interface(delta_s: float) -> float:
+    """MMG rudder (positive turns to starboard) -> interface rudder (positive turns to port)."""
+    return -delta_s

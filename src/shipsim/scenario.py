@@ -1,0 +1,154 @@
+"""Scenario model and loader: vessel, environment, initial state, waypoints, radii, autopilot, seed, limits.
+
+Scenario files are TOML (see ``cases/case01.toml``); unknown keys are rejected.  Units are SI; angles in
+radians except keys ending in ``_deg``.  Positions are metres in the earth frame (x east, y north) and the
+waypoints do not include the start point, which the guidance adds as waypoint 0.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from shipsim import resources
+from shipsim.errors import ConfigError
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class InitialState(_Model):
+    """Initial state in the interface frame (m, rad, m/s, rad/s)."""
+
+    x: Finite = 0.0
+    y: Finite = 0.0
+    theta: Finite = Field(0.0, description="yaw from east counterclockwise, rad")
+    u: Finite = Field(0.0, ge=-10.0, le=15.0, description="surge velocity, m/s")
+    v: Finite = Field(0.0, ge=-5.0, le=5.0, description="sway velocity (positive to port), m/s")
+    r: Finite = Field(0.0, ge=-0.1, le=0.1, description="yaw rate (positive counterclockwise), rad/s")
+
+
+class Waypoint(_Model):
+    """A waypoint: position (m) and the desired surge speed on the leg that ends at it (m/s)."""
+
+    x: Finite
+    y: Finite
+    speed: Finite = Field(gt=0.0, le=12.0, description="desired surge velocity, m/s")
+
+
+class AutopilotSettings(_Model):
+    """Overrides of the GNC defaults (the monograph's values); ``None`` keeps the default."""
+
+    R_los: Finite | None = Field(None, gt=0.0, description="LOS circle radius, m (default 2 L_pp)")
+    yaw_Kp: Finite | None = Field(None, ge=0.0, description="yaw PID proportional gain, -")
+    yaw_Kd: Finite | None = Field(None, ge=0.0, description="yaw PID derivative gain, s")
+    yaw_Ki: Finite | None = Field(None, ge=0.0, description="yaw PID integral gain, 1/s")
+    surge_phi: Finite | None = Field(None, gt=0.0, description="sliding-mode boundary layer, m/s")
+    surge_F: Finite | None = Field(None, ge=0.0, description="sliding-mode uncertainty bound, m/s^2")
+    wave_filter: bool = Field(True, description="notch wave filter on")
+    lowpass_filter: bool = Field(True, description="Butterworth low-pass noise filter on")
+
+
+class ReportedResults(_Model):
+    """What the monograph reported for this scenario (chapter 6.1), for side-by-side tables."""
+
+    reached_final: bool
+    runs: list[Annotated[list[Finite], Field(min_length=4, max_length=4)]] = Field(
+        default_factory=list, description="per run [cte_mean, cte_max, we_mean, we_max], m"
+    )
+
+    @property
+    def cte_mean(self) -> float:
+        """Mean over the reported runs of the mean cross-track error, m."""
+        return sum(r[0] for r in self.runs) / len(self.runs) if self.runs else float("nan")
+
+
+class Scenario(_Model):
+    """One path-following run: everything needed to reproduce it."""
+
+    name: str = "scenario"
+    description: str = ""
+    vessel: str = "tanker_l186"
+    environment: str = "main"
+    initial: InitialState = InitialState()
+    waypoints: list[Waypoint] = Field(min_length=1)
+    R_w: Finite = Field(50.0, ge=0.0, description="acceptance radius, m")
+    R_w_final: Finite = Field(50.0, ge=0.0, description="acceptance radius of the final waypoint, m")
+    sensor_noise: bool = True
+    seed: int = Field(0, ge=0, lt=2**63)
+    time_limit_s: Finite = Field(3600.0, gt=0.0, le=86400.0)
+    dt: Finite = Field(0.1, gt=0.0, le=1.0)
+    autopilot: AutopilotSettings = AutopilotSettings()
+    reported: ReportedResults | None = None
+
+    @field_validator("waypoints")
+    @classmethod
+    def _legs_have_length(cls, wps: list[Waypoint]) -> list[Waypoint]:
+        for i in range(1, len(wps)):
+            if math.hypot(wps[i].x - wps[i - 1].x, wps[i].y - wps[i - 1].y) < 1e-6:
+                raise ValueError(f"waypoints[{i}] repeats waypoints[{i - 1}]: legs must have a length > 0 m")
+        return wps
+
+    @model_validator(mode="after")
+    def _checks(self) -> Scenario:
+        first = self.waypoints[0]
+        if math.hypot(first.x - self.initial.x, first.y - self.initial.y) < 1e-6:
+            raise ValueError("waypoints[0] is the start point: the first leg must have a length > 0 m")
+        if self.R_w_final > self.R_w and self.R_w > 0:
+            raise ValueError(f"R_w_final ({self.R_w_final} m) must be <= R_w ({self.R_w} m) (monograph eq. 5.4)")
+        return self
+
+    def waypoint_array(self) -> list[tuple[float, float, float]]:
+        """Waypoints with the start point as waypoint 0: [(x, y, speed)], speed of waypoint 0 = initial u."""
+        rows = [(self.initial.x, self.initial.y, self.initial.u)]
+        rows += [(w.x, w.y, w.speed) for w in self.waypoints]
+        return rows
+
+
+def _format_validation_error(source: str, exc: ValidationError) -> str:
+    parts = []
+    for err in exc.errors():
+        loc = ".".join(str(p) for p in err["loc"]) or "(root)"
+        parts.append(f"{loc}: {err['msg']}")
+    return f"{source}: " + "; ".join(parts)
+
+
+def scenario_from_dict(data: dict[str, Any], source: str = "scenario") -> Scenario:
+    """Validate a mapping into a :class:`Scenario`; :class:`ConfigError` names each bad field."""
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(_format_validation_error(source, exc)) from None
+
+
+def load_scenario(name_or_path: str | os.PathLike[str]) -> Scenario:
+    """Load a scenario from a TOML file or a built-in case name (``case03``, ``3``)."""
+    key = str(name_or_path)
+    if key.isdigit():
+        key = f"case{int(key):02d}"
+    path = resources.resolve("cases", key)
+    try:
+        data = tomllib.loads(Path(path).read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+    return scenario_from_dict(data, source=str(path))
+
+
+def builtin_cases() -> list[str]:
+    """Names of the built-in cases (``case01`` ... ``case11``)."""
+    return resources.builtin_names("cases")
+
+
+def case_scenario(n: int) -> Scenario:
+    """The monograph's case ``n`` (1-11)."""
+    if not 1 <= int(n) <= 11:
+        raise ConfigError(f"case: {n} is not a monograph case (allowed 1 to 11)")
+    return load_scenario(f"case{int(n):02d}")

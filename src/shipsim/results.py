@@ -1,0 +1,104 @@
+"""Run results: status, metrics, time series, and writing them (JSON, Parquet, CSV, PNG)."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from enum import StrEnum
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from shipsim.scenario import Scenario
+
+
+class RunStatus(StrEnum):
+    """How a run ended (or that it is still going)."""
+
+    RUNNING = "running"
+    FINISHED = "finished"
+    """Reached the final waypoint (inside R_w_final)."""
+    TIME_LIMIT = "time_limit"
+    """Hit the scenario's time limit before reaching the final waypoint."""
+    DIVERGED = "diverged"
+    """The integration produced NaN or non-physical speeds; the states before it are kept."""
+    OUT_OF_BOUNDS = "out_of_bounds"
+    """The ship left the sane area around the path (far beyond every waypoint)."""
+    STOPPED = "stopped"
+    """Ended by the user (``end``, Ctrl-C, DELETE)."""
+
+
+TIMESERIES_COLUMNS: tuple[str, ...] = (
+    "time",
+    "x", "y", "theta", "u", "v", "r",
+    "x_s", "y_s", "theta_s", "u_s", "v_s", "r_s",
+    "x_f", "y_f", "theta_f", "u_f", "v_f", "r_f",
+    "theta_d", "u_d", "thrust_cmd", "rudder_cmd", "propeller_cmd", "rudder", "propeller",
+    "cte", "we", "waypoint",
+)
+"""Columns of :attr:`RunResult.timeseries` (true = reported simulator state; ``_s`` sensed; ``_f`` filtered)."""
+
+JSON_KEYS = ("cte_mean", "cte_max", "we_mean", "we_max", "reached_final", "finish_time_s", "status", "seed")
+
+
+def _clean(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+@dataclass
+class RunResult:
+    """Everything a run computed: the scenario it ran, its seed, status, metrics and time series."""
+
+    scenario: Scenario
+    seed: int
+    status: RunStatus
+    metrics: dict[str, Any]
+    timeseries: pd.DataFrame
+    message: str = ""
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def to_json_dict(self) -> dict[str, Any]:
+        """The per-run object of ``shipsim run --json``."""
+        out = {k: _clean(self.metrics.get(k)) for k in JSON_KEYS if k not in ("status", "seed")}
+        out["status"] = self.status.value
+        out["seed"] = self.seed
+        return out
+
+    @property
+    def success(self) -> bool:
+        """Reached the final waypoint and mean |cte| < beam / 2 (monograph eq. 5.1-5.2)."""
+        return bool(self.metrics.get("success", False))
+
+    def write(self, out_dir: str | Path, *, plots: bool = True, csv: bool = True) -> list[Path]:
+        """Write metrics.json, timeseries.parquet (and .csv) and the figure set into ``out_dir``."""
+        from shipsim import plots as plotting
+        from shipsim.vessel import load_vessel
+
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        files = []
+        meta = {
+            **{k: _clean(v) for k, v in self.metrics.items()},
+            "status": self.status.value,
+            "seed": self.seed,
+            "message": self.message,
+            "scenario": self.scenario.model_dump(mode="json"),
+        }
+        (out / "metrics.json").write_text(json.dumps(meta, indent=2) + "\n")
+        files.append(out / "metrics.json")
+        self.timeseries.to_parquet(out / "timeseries.parquet", index=False)
+        files.append(out / "timeseries.parquet")
+        if csv:
+            self.timeseries.to_csv(out / "timeseries.csv", index=False, float_format="%.9g")
+            files.append(out / "timeseries.csv")
+        if plots:
+            vessel = load_vessel(self.scenario.vessel)
+            files += plotting.write_figures(
+                self.timeseries, self.scenario.waypoint_array(), self.scenario.R_w, self.scenario.R_w_final,
+                vessel.hull_outline(60), out,
+            )
+        return files

@@ -1,0 +1,172 @@
+"""``shipsim run SCENARIO`` and ``shipsim cases``: fast-time closed-loop path following."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from shipsim.errors import ShipsimError
+
+err_console = Console(stderr=True)
+
+
+def _fmt(v: Any, nd: int = 1) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.{nd}f}"
+    return str(v)
+
+
+def _fail(exc: Exception) -> typer.Exit:
+    err_console.print(f"[red]error:[/red] {exc}")
+    return typer.Exit(2)
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``run`` and ``cases`` to ``app``."""
+
+    @app.command("run")
+    def run_cmd(
+        scenario: Annotated[str, typer.Argument(help="scenario TOML file or built-in case (case03, 3)")],
+        runs: Annotated[int, typer.Option("--runs", min=1, max=1000, help="number of runs (seeds S, S+1, ...)")] = 1,
+        seed: Annotated[
+            int | None, typer.Option("--seed", min=0, help="seed of the first run (default: the scenario's)")
+        ] = None,
+        out: Annotated[Path | None, typer.Option("--out", help="write metrics.json, time series, figures here")] = None,
+        bag: Annotated[Path | None, typer.Option("--bag", help="also write a rosbag2 bag of each run here")] = None,
+        as_json: Annotated[bool, typer.Option("--json", help="print only the JSON result object")] = False,
+    ) -> None:
+        """Run SCENARIO in-process (fast-time) and print the monograph's metrics table."""
+        from shipsim.campaign import run_many
+        from shipsim.scenario import load_scenario
+
+        try:
+            sc = load_scenario(scenario)
+            results = run_many(sc, runs=runs, seed=seed, progress=not as_json)
+        except ShipsimError as exc:
+            raise _fail(exc) from None
+        summary = _summary(results)
+        if out is not None:
+            _write_out(results, summary, out)
+        if bag is not None:
+            from shipsim.record import write_bag
+
+            for i, res in enumerate(results):
+                target = bag if len(results) == 1 else bag / f"run_{i + 1:02d}"
+                write_bag(res, target)
+        if as_json:
+            sys.stdout.write(json.dumps(summary) + "\n")
+            return
+        _print_runs_table(sc.name, results, summary)
+        if out is not None:
+            typer.echo(f"wrote {out}")
+
+    @app.command("cases")
+    def cases_cmd(
+        runs: Annotated[int, typer.Option("--runs", min=1, max=100, help="runs per case")] = 3,
+        as_json: Annotated[bool, typer.Option("--json", help="print only the JSON object")] = False,
+        out: Annotated[Path | None, typer.Option("--out", help="write each case's results under this folder")] = None,
+    ) -> None:
+        """Run the monograph's eleven cases; our figures beside the monograph's."""
+        rows = run_cases(runs=runs, progress=not as_json, out=out)
+        if as_json:
+            sys.stdout.write(json.dumps({"cases": rows}) + "\n")
+            return
+        print_cases_table(rows, runs)
+
+
+def _summary(results: list[Any]) -> dict[str, Any]:
+    from shipsim.campaign import campaign_success
+
+    runs = [r.to_json_dict() for r in results]
+    return {"runs": runs, "success": campaign_success(results)}
+
+
+def _write_out(results: list[Any], summary: dict[str, Any], out: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    if len(results) == 1:
+        results[0].write(out)
+        meta = json.loads((out / "metrics.json").read_text())
+        meta.update(summary)
+        (out / "metrics.json").write_text(json.dumps(meta, indent=2) + "\n")
+        return
+    for i, res in enumerate(results):
+        res.write(out / f"run_{i + 1:02d}")
+    (out / "metrics.json").write_text(json.dumps(summary, indent=2) + "\n")
+
+
+def _print_runs_table(name: str, results: list[Any], summary: dict[str, Any]) -> None:
+    table = Table(title=f"{name}: path following ({len(results)} run(s))")
+    for col in ("run", "seed", "cte mean [m]", "cte max [m]", "we mean [m]", "we max [m]", "final wp", "time [s]",
+                "status"):
+        table.add_column(col, justify="right")
+    for i, r in enumerate(results, start=1):
+        d = r.to_json_dict()
+        table.add_row(str(i), str(d["seed"]), _fmt(d["cte_mean"]), _fmt(d["cte_max"]), _fmt(d["we_mean"]),
+                      _fmt(d["we_max"]), _fmt(d["reached_final"]), _fmt(d["finish_time_s"]), d["status"])
+    Console().print(table)
+    typer.echo(f"success (final waypoint reached and mean cte < beam/2): {_fmt(summary['success'])}")
+
+
+def run_cases(runs: int = 3, progress: bool = True, out: Path | None = None) -> list[dict[str, Any]]:
+    """Run every built-in case ``runs`` times; one row per case with ours beside the monograph's."""
+    from shipsim.campaign import campaign_success, run_many
+    from shipsim.scenario import builtin_cases, load_scenario
+
+    rows = []
+    for name in builtin_cases():
+        sc = load_scenario(name)
+        results = run_many(sc, runs=runs, progress=False)
+        if out is not None:
+            _write_out(results, _summary(results), out / name)
+        if progress:
+            err_console.print(f"[dim]{name}: {results[0].status.value}[/dim]")
+        m = [r.metrics for r in results]
+
+        def mean(key: str, m: list[dict[str, Any]] = m) -> float:
+            vals = [float(x[key]) for x in m if x.get(key) is not None and math.isfinite(float(x[key]))]
+            return sum(vals) / len(vals) if vals else float("nan")
+
+        rep = sc.reported
+        rows.append({
+            "case": int(name.removeprefix("case")),
+            "name": name,
+            "runs": runs,
+            "cte_mean": mean("cte_mean"),
+            "cte_max": mean("cte_max"),
+            "we_mean": mean("we_mean"),
+            "we_max": mean("we_max"),
+            "reached_final": all(bool(x.get("reached_final")) for x in m),
+            "finish_time_s": mean("finish_time_s"),
+            "status": [r.status.value for r in results],
+            "success": campaign_success(results),
+            "reported_cte_mean": rep.cte_mean if rep else None,
+            "reported_reached_final": rep.reached_final if rep else None,
+            "reported_success": (rep.reached_final and rep.cte_mean < 16.1) if rep else None,
+        })
+    return rows
+
+
+def print_cases_table(rows: list[dict[str, Any]], runs: int) -> None:
+    """The side-by-side table of the eleven cases."""
+    table = Table(title=f"Monograph cases: ours (mean of {runs} run(s)) beside the monograph's (mean of 3)")
+    for col in ("case", "cte mean [m]", "monograph", "cte max [m]", "we mean [m]", "final wp", "monograph",
+                "success", "monograph", "status"):
+        table.add_column(col, justify="right")
+    for r in rows:
+        table.add_row(
+            str(r["case"]), _fmt(r["cte_mean"]), _fmt(r["reported_cte_mean"]), _fmt(r["cte_max"]),
+            _fmt(r["we_mean"]), _fmt(r["reached_final"]), _fmt(r["reported_reached_final"]), _fmt(r["success"]),
+            _fmt(r["reported_success"]), ",".join(sorted(set(r["status"]))),
+        )
+    Console().print(table)

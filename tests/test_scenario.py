@@ -1,0 +1,79 @@
+"""Scenario files: the eleven cases match the transcribed monograph data; bad input names the field."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from shipsim.errors import ConfigError, UnknownNameError
+from shipsim.scenario import builtin_cases, case_scenario, load_scenario, scenario_from_dict
+
+REF = Path(__file__).resolve().parents[2] / "shared" / "reference" / "seed_cases.json"
+L_PP = 186.4
+
+
+def _reference() -> dict:
+    if not REF.is_file():  # the CI clone has shared/ beside it; a lone clone may not
+        pytest.skip("shared/reference/seed_cases.json not present")
+    return json.loads(REF.read_text())
+
+
+def test_eleven_cases_are_built_in() -> None:
+    assert builtin_cases() == [f"case{i:02d}" for i in range(1, 12)]
+
+
+def test_cases_match_the_transcribed_monograph_data() -> None:
+    ref = _reference()
+    for c in ref["cases"]:
+        sc = case_scenario(c["case"])
+        path = ref["paths"][c["path"]]
+        assert [(w.x, w.y, w.speed) for w in sc.waypoints] == [tuple(map(float, p)) for p in path]
+        assert sc.initial.theta == pytest.approx(c["theta0"])
+        assert sc.initial.u == pytest.approx(c["u0"])
+        assert sc.sensor_noise is c["sensor_noise"]
+        assert sc.R_w == pytest.approx(2 * L_PP if c["R_w"] == "2 L_pp" else c["R_w"])
+        assert sc.R_w_final == pytest.approx(c["R_w_final"])
+        assert sc.environment == c["environment"]
+        assert sc.reported is not None
+        assert sc.reported.reached_final is c["reached_final_reported"]
+        assert sc.reported.runs == c["metrics_reported"]
+
+
+def test_waypoint_array_starts_at_the_initial_position() -> None:
+    sc = load_scenario("3")
+    rows = sc.waypoint_array()
+    assert rows[0] == (0.0, 0.0, 2.0)
+    assert rows[-1] == (2500.0, 2500.0, 5.0)
+
+
+def _base() -> dict:
+    return {"waypoints": [{"x": 500.0, "y": 500.0, "speed": 3.0}, {"x": 1000.0, "y": 1000.0, "speed": 3.5}]}
+
+
+@pytest.mark.parametrize(
+    ("patch", "field"),
+    [
+        ({"colour": "red"}, "colour"),
+        ({"R_w": -1.0}, "R_w"),
+        ({"dt": 0.0}, "dt"),
+        ({"waypoints": []}, "waypoints"),
+        ({"waypoints": [{"x": 1.0, "y": 1.0, "speed": 0.0}]}, "waypoints.0.speed"),
+        ({"waypoints": [{"x": 1.0, "y": 1.0, "speed": float("nan")}]}, "waypoints.0.speed"),
+        ({"waypoints": [{"x": 5.0, "y": 5.0, "speed": 3.0}, {"x": 5.0, "y": 5.0, "speed": 3.0}]}, "waypoints"),
+        ({"initial": {"u": 99.0}}, "initial.u"),
+        ({"initial": {"spin": 1.0}}, "initial.spin"),
+    ],
+)
+def test_bad_scenarios_name_the_field(patch: dict, field: str) -> None:
+    data = {**_base(), **patch}
+    with pytest.raises(ConfigError, match=field.replace(".", r"\.")):
+        scenario_from_dict(data)
+
+
+def test_unknown_case_name_lists_the_builtins() -> None:
+    with pytest.raises(UnknownNameError, match="case01"):
+        load_scenario("no_such_case")
+    with pytest.raises(ConfigError, match="1 to 11"):
+        case_scenario(12)

@@ -1,0 +1,4 @@
+# 3DOF state of the craft
+Position position
+Velocity velocity
+float32 time 0.0

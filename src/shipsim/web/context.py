@@ -1,0 +1,44 @@
+"""What the route handlers share: settings, the run store and manager, the monograph routes' session."""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field
+
+from fastapi import Request
+
+from shipsim.scenario import InitialState, Waypoint
+from shipsim.web.runner import RunManager
+from shipsim.web.settings import ServerSettings
+from shipsim.web.store import RunStore
+
+
+@dataclass
+class MonographSession:
+    """The state the monograph's routes set before ``/start``: the last VALID initial condition and waypoints.
+
+    ``gui_waypoints`` are the viewer's (dragged) waypoints, taken by ``/waypoints`` when ``from_gui`` = 1.
+    ``current_run`` is the run ``/start`` started last (the one ``/end`` stops).
+    """
+
+    initial: InitialState | None = None
+    waypoints: list[Waypoint] | None = None
+    gui_waypoints: list[Waypoint] | None = None
+    current_run: str | None = None
+    lock: threading.Lock = field(default_factory=threading.Lock)
+
+
+@dataclass
+class ServerContext:
+    """One server's shared objects (``app.state.ctx``)."""
+
+    settings: ServerSettings
+    store: RunStore
+    manager: RunManager
+    session: MonographSession = field(default_factory=MonographSession)
+
+
+def ctx(request: Request) -> ServerContext:
+    """The server context of a request (FastAPI dependency)."""
+    c: ServerContext = request.app.state.ctx
+    return c

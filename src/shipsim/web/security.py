@@ -1,0 +1,124 @@
+"""ASGI middleware: the request body size limit (413) and the access token (401/403 on every route)."""
+
+from __future__ import annotations
+
+import json
+import secrets
+from http.cookies import SimpleCookie
+from typing import Any
+from urllib.parse import parse_qs
+
+Scope = dict[str, Any]
+ASGIApp = Any
+
+TOKEN_COOKIE = "shipsim_token"
+TOKEN_HEADER = "x-shipsim-token"
+
+
+class _TooLargeError(Exception):
+    pass
+
+
+async def _json_answer(send: Any, status: int, body: dict[str, Any]) -> None:
+    raw = json.dumps(body).encode()
+    await send(
+        {
+            "type": "http.response.start",
+            "status": status,
+            "headers": [(b"content-type", b"application/json"), (b"content-length", str(len(raw)).encode())],
+        }
+    )
+    await send({"type": "http.response.body", "body": raw})
+
+
+class BodyLimitMiddleware:
+    """Answer 413 when a request body (declared or streamed) is larger than ``max_bytes``."""
+
+    def __init__(self, app: ASGIApp, max_bytes: int) -> None:
+        self.app = app
+        self.max_bytes = max_bytes
+
+    def _answer(self) -> dict[str, Any]:
+        reason = f"request body larger than the limit of {self.max_bytes} bytes"
+        return {"success": False, "detail": [{"field": "body", "reason": reason}], "message": f"body: {reason}"}
+
+    async def __call__(self, scope: Scope, receive: Any, send: Any) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        for name, value in scope.get("headers", []):
+            if name == b"content-length" and (not value.isdigit() or int(value) > self.max_bytes):
+                await _json_answer(send, 413, self._answer())
+                return
+        received = 0
+        started = False
+
+        async def limited_receive() -> Any:
+            nonlocal received
+            msg = await receive()
+            if msg["type"] == "http.request":
+                received += len(msg.get("body", b""))
+                if received > self.max_bytes:
+                    raise _TooLargeError
+            return msg
+
+        async def tracking_send(msg: Any) -> None:
+            nonlocal started
+            if msg["type"] == "http.response.start":
+                started = True
+            await send(msg)
+
+        try:
+            await self.app(scope, limited_receive, tracking_send)
+        except _TooLargeError:
+            if not started:
+                await _json_answer(send, 413, self._answer())
+
+
+def presented_token(scope: Scope) -> str | None:
+    """The token a request carries: ``Authorization: Bearer``, ``X-Shipsim-Token``, ``?token=`` or the cookie."""
+    for name, value in scope.get("headers", []):
+        if name == b"authorization" and value[:7].lower() == b"bearer ":
+            return str(value[7:].decode("latin-1").strip())
+        if name == TOKEN_HEADER.encode():
+            return str(value.decode("latin-1").strip())
+    qs = parse_qs(scope.get("query_string", b"").decode("latin-1"))
+    if qs.get("token"):
+        return qs["token"][0]
+    for name, value in scope.get("headers", []):
+        if name == b"cookie":
+            cookie: SimpleCookie = SimpleCookie()
+            try:
+                cookie.load(value.decode("latin-1"))
+            except Exception:  # a malformed cookie header carries no token
+                continue
+            if TOKEN_COOKIE in cookie:
+                return cookie[TOKEN_COOKIE].value
+    return None
+
+
+class TokenMiddleware:
+    """When ``token`` is set, every HTTP route and WebSocket requires it (401 without, 403 when wrong)."""
+
+    def __init__(self, app: ASGIApp, token: str | None) -> None:
+        self.app = app
+        self.token = token
+
+    async def __call__(self, scope: Scope, receive: Any, send: Any) -> None:
+        if not self.token or scope["type"] not in ("http", "websocket"):
+            await self.app(scope, receive, send)
+            return
+        given = presented_token(scope)
+        if given is not None and secrets.compare_digest(given.encode(), self.token.encode()):
+            await self.app(scope, receive, send)
+            return
+        if scope["type"] == "websocket":
+            await send({"type": "websocket.close", "code": 1008})
+            return
+        status = 401 if given is None else 403
+        reason = "a token is required (Authorization: Bearer ..., X-Shipsim-Token or ?token=)"
+        if given is not None:
+            reason = "the token is wrong"
+        await _json_answer(
+            send, status, {"success": False, "detail": [{"field": "token", "reason": reason}], "message": reason}
+        )

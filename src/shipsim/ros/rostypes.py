@@ -120,13 +120,13 @@ class TypeFactory:
         built: type[IdlStruct] = dataclasses.dataclass(cls)
         return built
 
-    def msg(self, name: str) -> type[IdlStruct]:
+    def msg(self, name: str) -> Any:
         """The IdlStruct class of a message (``pkg/msg/Type``)."""
         if name not in self._cache:
             self._cache[name] = self._build(self.registry.msg(name), header=False)
         return self._cache[name]
 
-    def srv(self, name: str) -> tuple[type[IdlStruct], type[IdlStruct]]:
+    def srv(self, name: str) -> tuple[Any, Any]:
         """The (request, response) IdlStruct classes of a service (``pkg/srv/Name``), with the request header."""
         s = self.registry.srvs[name]
         key_req, key_resp = s.request.name + "#wire", s.response.name + "#wire"
@@ -146,12 +146,12 @@ def factory(precise: bool = False) -> TypeFactory:
     return _FACTORIES[precise]
 
 
-def msg_type(name: str, precise: bool = False) -> type[IdlStruct]:
+def msg_type(name: str, precise: bool = False) -> Any:
     """Shorthand: the IdlStruct of message ``name`` (``std_msgs/msg/Float32``, ``pkg/msg/State``)."""
     return factory(precise).msg(name)
 
 
-def srv_types(name: str) -> tuple[type[IdlStruct], type[IdlStruct]]:
+def srv_types(name: str) -> tuple[Any, Any]:
     """Shorthand: the (request, response) IdlStructs of service ``name``."""
     return factory().srv(name)
 

@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 
 import numba
+import numpy as np
 
 TWO_PI = 2.0 * math.pi
 KNOT = 1852.0 / 3600.0
@@ -39,7 +40,7 @@ G = 9.80665
 @numba.njit(cache=True)
 def wrap_2pi(angle: float) -> float:
     """Wrap an angle (rad) to [0, 2*pi)."""
-    a = math.fmod(angle, TWO_PI)
+    a = float(np.fmod(angle, TWO_PI))  # np.fmod: numba's nopython mode has no math.fmod
     if a < 0.0:
         a += TWO_PI
     if a >= TWO_PI:  # fmod of a tiny negative number plus 2 pi can round up to 2 pi

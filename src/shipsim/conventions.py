@@ -88,3 +88,13 @@ def interface_rudder_to_model(delta: float) -> float:
 def model_rudder_to_interface(delta_s: float) -> float:
     """MMG rudder (positive turns to starboard) -> interface rudder (positive turns to port)."""
     return -delta_s
+
+
+def interface_body_to_model(u: float, v: float, r: float) -> tuple[float, float, float]:
+    """Interface body velocities (u fwd, v to port, r CCW) -> model (u fwd, v to starboard, r clockwise)."""
+    return u, -v, -r
+
+
+def model_body_to_interface(u: float, v_s: float, r_s: float) -> tuple[float, float, float]:
+    """Model body velocities or loads (fwd, starboard, clockwise) -> interface (fwd, port, CCW)."""
+    return u, -v_s, -r_s

@@ -1,0 +1,441 @@
+"""Control: the yaw PID (eq. 2.30-2.34), the surge sliding-mode controller (eq. 2.35-2.50) and the thrust
+allocation (eq. 2.51-2.54) of the monograph.  Each is a small block (``reset``/``step``, no I/O) whose math
+is one numba kernel; the fast closed loop calls the kernels directly with the blocks' arrays.
+
+Kernels (all ``@numba.njit(cache=True)``, inputs floats, arrays float64[:]):
+
+``yaw_step(params, state, theta, r, theta_d) -> float``
+    Rudder command delta, rad (positive turns the ship to port, i.e. counterclockwise).
+    ``theta`` filtered yaw (rad, from east CCW), ``r`` filtered yaw rate (rad/s), ``theta_d`` desired yaw (rad).
+    params float64[YAW_NPARAMS=8], state float64[YAW_NSTATE=4].
+
+``surge_step(params, state, u, v, theta, u_d, leg_index, leg_length, leg_angle) -> float``
+    Thrust command tau_1, N.  ``u``, ``v`` filtered surge/sway (m/s, v positive to port), ``theta`` filtered
+    yaw (rad), ``u_d`` desired surge (m/s, the next waypoint's), ``leg_index`` the guidance's current waypoint
+    index (a float; a change starts a new leg and latches u, theta, v), ``leg_length`` the leg's length (m),
+    ``leg_angle`` the leg's direction zeta (rad, from east CCW).
+    params float64[SURGE_NPARAMS=8], state float64[SURGE_NSTATE=10].
+
+``allocation_step(params, state, tau, u) -> float``
+    Propeller command n, rev/s, from thrust ``tau`` (N) and filtered surge ``u`` (m/s), saturated.
+    params float64[ALLOC_NPARAMS=4], state float64[ALLOC_NSTATE=1] (unused, kept for a uniform contract).
+
+Units: SI inside (kg, N, m/s, rad).  The monograph writes masses in t and forces in kN; the derived
+coefficients are the same numbers (kN / t = N / kg = m/s^2), and :attr:`AllocationParams.coefficients_kN`
+gives c1, c2, c3 in the monograph's kN form.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numba
+import numpy as np
+from pydantic import Field
+
+from shipsim.conventions import wrap_pi
+from shipsim.gnc._base import GncParams, check_finite
+
+# ---------------------------------------------------------------------------------------------- yaw PID
+YAW_KP, YAW_KD, YAW_KI, YAW_C, YAW_MAX, YAW_DT, YAW_DMODE, YAW_IALWAYS = range(8)
+YAW_NPARAMS = 8
+YS_INIT, YS_E_PREV, YS_INTEGRAL, YS_THD_PREV = range(4)
+YAW_NSTATE = 4
+
+
+class YawParams(GncParams):
+    """Yaw PID of eq. 2.31 with the anti-windup of eq. 2.33; defaults are the monograph's final tuning."""
+
+    Kp: float = Field(default=1.6, ge=0.0, description="proportional gain, - (rad rudder per rad error)")
+    Kd: float = Field(default=65.0, ge=0.0, description="derivative gain, s")
+    Ki: float = Field(default=0.00075, ge=0.0, description="integral gain, 1/s")
+    integration_threshold: float = Field(
+        default=0.1, ge=0.0, description="C of eq. 2.33: the integral is used while |error| <= C, rad"
+    )
+    rudder_limit: float = Field(default=math.radians(35.0), gt=0.0, le=math.pi / 2, description="rudder limit, rad")
+    safety_margin: float = Field(default=0.99, gt=0.0, le=1.0, description="SM of eq. 2.32, -")
+    dt: float = Field(default=0.1, gt=0.0, le=1.0, description="controller time step, s")
+    derivative: Literal["error_difference", "yaw_rate"] = Field(
+        default="error_difference",
+        description="error_difference: (e_k - e_k-1)/dt, eq. 2.31 with n = 1 (text); "
+        "yaw_rate: r - (theta_d,k - theta_d,k-1)/dt (appendix E.8)",
+    )
+    integrate_always: bool = Field(
+        default=True,
+        description="True: the sum of eq. 2.31 runs over every past error and only its use is gated by eq. 2.33 "
+        "(text and E.8 agree); False: accumulate only while enabled",
+    )
+
+    @property
+    def max_rudder(self) -> float:
+        """Saturation SM * rudder_limit, rad."""
+        return self.safety_margin * self.rudder_limit
+
+    @classmethod
+    def from_vessel(cls, vessel: object, **overrides: object) -> YawParams:
+        """Take the rudder limit (rad) from ``vessel.rudder.max_angle``; other fields from ``overrides``."""
+        kw: dict[str, object] = {"rudder_limit": float(vessel.rudder.max_angle)}  # type: ignore[attr-defined]
+        kw.update(overrides)
+        return cls(**kw)  # type: ignore[arg-type]
+
+    def to_array(self) -> np.ndarray:
+        """The kernel's params vector float64[YAW_NPARAMS]."""
+        p = np.zeros(YAW_NPARAMS)
+        p[YAW_KP], p[YAW_KD], p[YAW_KI] = self.Kp, self.Kd, self.Ki
+        p[YAW_C], p[YAW_MAX], p[YAW_DT] = self.integration_threshold, self.max_rudder, self.dt
+        p[YAW_DMODE] = 0.0 if self.derivative == "error_difference" else 1.0
+        p[YAW_IALWAYS] = 1.0 if self.integrate_always else 0.0
+        return p
+
+
+@numba.njit(cache=True)
+def yaw_step(params: np.ndarray, state: np.ndarray, theta: float, r: float, theta_d: float) -> float:
+    """One step of the yaw PID; returns the saturated rudder command, rad (positive turns to port)."""
+    e = wrap_pi(theta - theta_d)  # eq. 2.34 (for theta, theta_d in [0, 2 pi) it is exactly this wrap)
+    if state[YS_INIT] == 0.0:
+        state[YS_INIT] = 1.0
+        state[YS_E_PREV] = e
+        state[YS_THD_PREV] = theta_d
+    dt = params[YAW_DT]
+    if params[YAW_DMODE] == 0.0:
+        edot = wrap_pi(e - state[YS_E_PREV]) / dt
+    else:
+        edot = r - wrap_pi(theta_d - state[YS_THD_PREV]) / dt
+    enabled = abs(e) <= params[YAW_C]
+    integral = state[YS_INTEGRAL]  # sum over i < k (eq. 2.31)
+    delta = -params[YAW_KP] * e - params[YAW_KD] * edot
+    if enabled:
+        delta -= params[YAW_KI] * integral
+    if enabled or params[YAW_IALWAYS] != 0.0:
+        state[YS_INTEGRAL] = integral + e * dt
+    state[YS_E_PREV] = e
+    state[YS_THD_PREV] = theta_d
+    lim = params[YAW_MAX]
+    if delta > lim:
+        delta = lim
+    elif delta < -lim:
+        delta = -lim
+    return delta
+
+
+class YawController:
+    """Yaw PID block.  ``step(theta, r, theta_d) -> delta`` (rad); kernel :func:`yaw_step`."""
+
+    def __init__(self, params: YawParams | None = None) -> None:
+        self.params = params if params is not None else YawParams()
+        self.params_array = self.params.to_array()
+        self.state_array = np.zeros(YAW_NSTATE)
+
+    def reset(self) -> None:
+        """Clear the integrator and the previous error (the next step has zero derivative)."""
+        self.state_array[:] = 0.0
+
+    def step(self, theta: float, r: float, theta_d: float) -> float:
+        """Rudder command (rad) from filtered yaw (rad), yaw rate (rad/s) and desired yaw (rad)."""
+        check_finite("YawController.step", theta, r, theta_d)
+        return float(yaw_step(self.params_array, self.state_array, float(theta), float(r), float(theta_d)))
+
+    @property
+    def integral(self) -> float:
+        """The integrator, sum of error * dt, rad s."""
+        return float(self.state_array[YS_INTEGRAL])
+
+
+# ---------------------------------------------------------------------------------------- surge sliding mode
+SU_MASS, SU_XUDOT, SU_XUU, SU_PHI, SU_F, SU_CCORR, SU_COSFLOOR, SU_CORR = range(8)
+SURGE_NPARAMS = 8
+SS_LEG, SS_U0, SS_THETA0, SS_V0, SS_TCORR, SS_TEST, SS_TLIN, SS_TEXP, SS_THETA_SS, SS_K = range(10)
+SURGE_NSTATE = 10
+
+
+class SurgeParams(GncParams):
+    """Sliding-mode surge controller of eq. 2.35-2.50; defaults are the monograph's (text) values."""
+
+    mass: float = Field(default=40415.0e3, gt=0.0, description="ship mass m, kg")
+    X_udot: float = Field(default=-3375.0e3, le=0.0, description="surge added mass X_udot, kg")
+    X_uu: float = Field(default=-8.36e3, le=0.0, description="quadratic surge damping X_|u|u, N/(m/s)^2")
+    phi: float = Field(default=0.19, gt=0.0, description="boundary layer of sat(s/phi), m/s")
+    F: float = Field(default=0.08, ge=0.0, description="uncertainty bound F of eq. 2.38, m/s^2 (text; E.5 has 0.00808)")
+    C_corr: float = Field(default=0.7, gt=0.0, description="C_corr of eq. 2.44, -")
+    time_correction: Literal["eq_2_44", "none"] = Field(
+        default="eq_2_44", description="eq_2_44: t_estCorr of eq. 2.44; none: t_est of eq. 2.40 as is"
+    )
+    cos_floor: float = Field(
+        default=0.01, gt=0.0, le=1.0, description="floor of |cos(theta_ss)| in eq. 2.44 (the text's 1/cos is singular)"
+    )
+
+    @property
+    def total_mass(self) -> float:
+        """m - X_udot, kg."""
+        return self.mass - self.X_udot
+
+    @property
+    def f_hat_coefficient(self) -> float:
+        """X_|u|u / (m - X_udot), 1/m: the point estimate f_hat_p = coefficient * u|u| (eq. 2.39: -1.9091e-4)."""
+        return self.X_uu / self.total_mass
+
+    @classmethod
+    def from_vessel(cls, vessel: object, **overrides: object) -> SurgeParams:
+        """Take mass (kg), X_udot (kg) and X_|u|u (N/(m/s)^2) from the vessel; other fields from overrides."""
+        kw: dict[str, object] = {
+            "mass": float(vessel.mass),  # type: ignore[attr-defined]
+            "X_udot": float(vessel.X_udot),  # type: ignore[attr-defined]
+            "X_uu": float(vessel.X_uu),  # type: ignore[attr-defined]
+        }
+        kw.update(overrides)
+        return cls(**kw)  # type: ignore[arg-type]
+
+    def to_array(self) -> np.ndarray:
+        """The kernel's params vector float64[SURGE_NPARAMS]."""
+        p = np.zeros(SURGE_NPARAMS)
+        p[SU_MASS], p[SU_XUDOT], p[SU_XUU] = self.mass, self.X_udot, self.X_uu
+        p[SU_PHI], p[SU_F], p[SU_CCORR], p[SU_COSFLOOR] = self.phi, self.F, self.C_corr, self.cos_floor
+        p[SU_CORR] = 0.0 if self.time_correction == "eq_2_44" else 1.0
+        return p
+
+
+@numba.njit(cache=True)
+def _distance_exp(t: float, x0: float, delta: float, F: float) -> float:
+    """Distance (m) after t (s) of the exponential velocity model of eq. 2.42-2.43, k = F + |delta|/t."""
+    k = F + abs(delta) / t
+    return x0 * t + delta * (t + math.exp(-t * k) / k) - delta / k
+
+
+@numba.njit(cache=True)
+def surge_time_estimate(
+    phi: float, F: float, C_corr: float, cos_floor: float, correction: float,
+    d: float, x0: float, xd: float, theta0: float, v0: float, zeta: float,
+) -> tuple[float, float, float, float, float]:
+    """Estimated leg time, eq. 2.40-2.49.  Returns (t_estCorr, t_est, t_estLin, t_estExp, theta_ss).
+
+    ``d`` leg length (m), ``x0``/``theta0``/``v0`` surge (m/s), yaw (rad), sway (m/s) when the leg started,
+    ``xd`` the leg's desired surge (m/s), ``zeta`` the leg direction (rad).  A time that cannot be estimated
+    (mean speed <= 0) is +inf, which makes eta = 0 in the control law.
+    """
+    inf = math.inf
+    delta = xd - x0
+    vm = 0.5 * (x0 + xd)
+    t_lin = d / vm if vm > 1e-9 else inf  # eq. 2.41
+    # eq. 2.42-2.43 solved for t by bisection (k depends on t through eta = |delta| / t, as E.5 does)
+    if abs(delta) < 1e-12 or F + abs(delta) <= 0.0:
+        t_exp = t_lin
+    else:
+        lo = 1e-9
+        hi = t_lin if t_lin < inf else 1.0
+        found = False
+        for _ in range(80):
+            if _distance_exp(hi, x0, delta, F) >= d:
+                found = True
+                break
+            lo = hi
+            hi *= 2.0
+        if found:
+            for _ in range(200):
+                mid = 0.5 * (lo + hi)
+                if _distance_exp(mid, x0, delta, F) >= d:
+                    hi = mid
+                else:
+                    lo = mid
+                if hi - lo <= 1e-9 * hi:
+                    break
+            t_exp = 0.5 * (lo + hi)
+        else:
+            t_exp = inf
+    # eq. 2.40 as a weighted average with weight phi/|delta| of the exponential time (clipped to [0, 1])
+    w = 1.0 if abs(delta) <= phi else phi / abs(delta)
+    t_est = inf if (t_lin == inf or t_exp == inf) else w * t_exp + (1.0 - w) * t_lin
+    # eq. 2.44-2.49: correction for the angle between the ship and the new leg
+    vss = math.sin(theta0 - zeta) * x0 + math.cos(theta0 - zeta) * v0  # projection on the leg's CCW normal
+    uss = xd
+    hyp = math.sqrt(vss * vss + uss * uss)
+    beta_ss = math.asin(vss / hyp) if hyp > 0.0 else 0.0
+    theta_ss = zeta - beta_ss
+    if correction == 0.0:
+        theta_dif = wrap_pi(theta0 - theta_ss)
+        c = abs(math.cos(theta_ss))
+        if c < cos_floor:
+            c = cos_floor
+        t_corr = C_corr * (abs(theta_dif) / (2.0 * math.pi) + 1.0) / c * t_est
+    else:
+        t_corr = t_est
+    return t_corr, t_est, t_lin, t_exp, theta_ss
+
+
+@numba.njit(cache=True)
+def surge_step(
+    params: np.ndarray, state: np.ndarray, u: float, v: float, theta: float, u_d: float,
+    leg_index: float, leg_length: float, leg_angle: float,
+) -> float:
+    """One step of the sliding-mode surge law (eq. 2.50); returns the thrust command tau_1, N."""
+    if state[SS_LEG] != leg_index:  # a new leg: latch u, theta, v and estimate the leg time once
+        state[SS_LEG] = leg_index
+        state[SS_U0] = u
+        state[SS_THETA0] = theta
+        state[SS_V0] = v
+        t_corr, t_est, t_lin, t_exp, theta_ss = surge_time_estimate(
+            params[SU_PHI], params[SU_F], params[SU_CCORR], params[SU_COSFLOOR], params[SU_CORR],
+            leg_length, u, u_d, theta, v, leg_angle,
+        )
+        state[SS_TCORR] = t_corr
+        state[SS_TEST] = t_est
+        state[SS_TLIN] = t_lin
+        state[SS_TEXP] = t_exp
+        state[SS_THETA_SS] = theta_ss
+    m_tot = params[SU_MASS] - params[SU_XUDOT]
+    s = u - u_d  # eq. 2.35
+    t = state[SS_TCORR]
+    eta = abs(state[SS_U0] - u_d) / t if (t > 0.0 and t < math.inf) else 0.0  # eta = s(0) / t_estCorr
+    k = eta + params[SU_F]  # eq. 2.38
+    state[SS_K] = k
+    sat = s / params[SU_PHI]
+    if sat > 1.0:
+        sat = 1.0
+    elif sat < -1.0:
+        sat = -1.0
+    f_hat = params[SU_XUU] / m_tot * u * abs(u)  # eq. 2.39
+    accel = -f_hat - k * sat  # eq. 2.37
+    return accel * m_tot  # eq. 2.36
+
+
+class SurgeController:
+    """Sliding-mode surge block.  ``step(u, v, theta, u_d, leg_index, leg_length, leg_angle) -> tau`` (N).
+
+    Kernel :func:`surge_step`.  The first step (or any change of ``leg_index``) latches the leg-start surge,
+    yaw and sway and computes the leg's estimated time t_estCorr (eq. 2.40-2.49).
+    """
+
+    def __init__(self, params: SurgeParams | None = None) -> None:
+        self.params = params if params is not None else SurgeParams()
+        self.params_array = self.params.to_array()
+        self.state_array = np.zeros(SURGE_NSTATE)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the current leg (the next step starts one)."""
+        self.state_array[:] = 0.0
+        self.state_array[SS_LEG] = -1.0
+
+    def step(
+        self, u: float, v: float, theta: float, u_d: float, leg_index: float, leg_length: float, leg_angle: float
+    ) -> float:
+        """Thrust command (N); see the module docstring for the inputs."""
+        check_finite("SurgeController.step", u, v, theta, u_d, leg_index, leg_length, leg_angle)
+        return float(surge_step(
+            self.params_array, self.state_array, float(u), float(v), float(theta), float(u_d),
+            float(leg_index), float(leg_length), float(leg_angle),
+        ))
+
+    @property
+    def estimated_leg_time(self) -> float:
+        """t_estCorr of the current leg, s."""
+        return float(self.state_array[SS_TCORR])
+
+
+# ------------------------------------------------------------------------------------------- allocation
+AL_C1, AL_C2, AL_C3, AL_NMAX = range(4)
+ALLOC_NPARAMS = 4
+ALLOC_NSTATE = 1
+
+
+class AllocationParams(GncParams):
+    """Thrust allocation: eq. 2.51 tau = rho D^4 K_T(J) n|n|, K_T = kt0 - kt1 J (eq. 2.52), inverted (eq. 2.53)."""
+
+    rho: float = Field(default=1024.5, gt=0.0, description="water density, kg/m^3 (monograph 1.0245 t/m^3)")
+    diameter: float = Field(default=7.0, gt=0.0, description="propeller diameter D_p, m")
+    kt0: float = Field(default=0.3246, gt=0.0, description="K_T at J = 0, -")
+    kt1: float = Field(default=0.3139, ge=0.0, description="-dK_T/dJ, -")
+    max_rev_s: float = Field(default=1.75, gt=0.0, description="propeller limit, rev/s")
+    safety_margin: float = Field(default=0.99, gt=0.0, le=1.0, description="SM of eq. 2.54, -")
+    coefficients: Literal["derived", "monograph"] = Field(
+        default="derived",
+        description="derived: c1, c2, c3 from rho, D, K_T (exact inverse); monograph: the printed 0.036, 3.53, 0.067",
+    )
+
+    @property
+    def derived_coefficients(self) -> tuple[float, float, float]:
+        """(c1, c2, c3) in SI (tau in N): c1 = 1/sqrt(rho D^4 kt0), c2 = rho D^2 kt1^2/(4 kt0), c3 = kt1/(2 kt0 D)."""
+        c1 = 1.0 / math.sqrt(self.rho * self.diameter**4 * self.kt0)
+        c2 = self.rho * self.diameter**2 * self.kt1**2 / (4.0 * self.kt0)
+        c3 = self.kt1 / (2.0 * self.kt0 * self.diameter)
+        return c1, c2, c3
+
+    @property
+    def coefficients_si(self) -> tuple[float, float, float]:
+        """(c1, c2, c3) used by the kernel, SI (tau in N, u in m/s, n in rev/s)."""
+        if self.coefficients == "derived":
+            return self.derived_coefficients
+        return 0.036 / math.sqrt(1000.0), 3.53 * 1000.0, 0.067
+
+    @property
+    def coefficients_kN(self) -> tuple[float, float, float]:
+        """(c1, c2, c3) in the monograph's form (tau in kN), for comparison with eq. 2.53."""
+        c1, c2, c3 = self.coefficients_si
+        return c1 * math.sqrt(1000.0), c2 / 1000.0, c3
+
+    @property
+    def max_command(self) -> float:
+        """Saturation SM * max_rev_s, rev/s."""
+        return self.safety_margin * self.max_rev_s
+
+    @classmethod
+    def from_vessel(cls, vessel: object, **overrides: object) -> AllocationParams:
+        """Propeller diameter (m) and limit (rev/s) from the vessel; other fields from overrides."""
+        kw: dict[str, object] = {
+            "diameter": float(vessel.propeller.diameter),  # type: ignore[attr-defined]
+            "max_rev_s": float(vessel.propeller.max_rev_s),  # type: ignore[attr-defined]
+        }
+        kw.update(overrides)
+        return cls(**kw)  # type: ignore[arg-type]
+
+    def to_array(self) -> np.ndarray:
+        """The kernel's params vector float64[ALLOC_NPARAMS]."""
+        p = np.zeros(ALLOC_NPARAMS)
+        p[AL_C1], p[AL_C2], p[AL_C3] = self.coefficients_si
+        p[AL_NMAX] = self.max_command
+        return p
+
+
+@numba.njit(cache=True)
+def allocation_step(params: np.ndarray, state: np.ndarray, tau: float, u: float) -> float:
+    """Eq. 2.53-2.54: propeller command (rev/s) for thrust ``tau`` (N) at surge ``u`` (m/s), saturated."""
+    c1 = params[AL_C1]
+    c2 = params[AL_C2]
+    c3 = params[AL_C3]
+    n = c1 * math.sqrt(c2 * u * u + tau) + c3 * u if tau >= 0.0 else -c1 * math.sqrt(c2 * u * u - tau) - c3 * u
+    lim = params[AL_NMAX]
+    if n > lim:
+        n = lim
+    elif n < -lim:
+        n = -lim
+    return n
+
+
+@numba.njit(cache=True)
+def propeller_thrust(n: float, u: float, rho: float, diameter: float, kt0: float, kt1: float) -> float:
+    """The allocation's thrust model (N): rho D^4 K_T(J) n|n| with J = u/(|n| D), K_T = kt0 - kt1 J.
+
+    With |n| in J the model is odd in n, which is the model eq. 2.53 inverts on both branches.
+    """
+    if n == 0.0:
+        return 0.0
+    J = u / (abs(n) * diameter)
+    return rho * diameter**4 * (kt0 - kt1 * J) * n * abs(n)
+
+
+class ThrustAllocation:
+    """Allocation block.  ``step(tau, u) -> n`` (rev/s); kernel :func:`allocation_step`."""
+
+    def __init__(self, params: AllocationParams | None = None) -> None:
+        self.params = params if params is not None else AllocationParams()
+        self.params_array = self.params.to_array()
+        self.state_array = np.zeros(ALLOC_NSTATE)
+
+    def reset(self) -> None:
+        """Nothing to clear (stateless); kept for the uniform block contract."""
+        self.state_array[:] = 0.0
+
+    def step(self, tau: float, u: float) -> float:
+        """Propeller command (rev/s) for thrust ``tau`` (N) at filtered surge ``u`` (m/s)."""
+        check_finite("ThrustAllocation.step", tau, u)
+        return float(allocation_step(self.params_array, self.state_array, float(tau), float(u)))

@@ -1,0 +1,229 @@
+"""Guidance: the waypoint manager and the enclosure-based LOS steering law (monograph eq. 2.4-2.12, 5.3-5.4,
+appendix E.4), as one block with ``reset``/``step`` and one numba kernel.
+
+Kernel (``@numba.njit(cache=True)``)::
+
+    guidance_step(params, state, waypoints, x, y, theta, u, v, out) -> int
+
+* ``params`` float64[GUIDANCE_NPARAMS=3]: [R_los (m), R_w (m), R_w_final (m)].
+* ``state`` float64[GUIDANCE_NSTATE=3]: [current waypoint index (starts at 1), no_more_waypoints flag,
+  finished flag].  Reset = [1, 0, 0].
+* ``waypoints`` float64[n, 3]: rows (x east m, y north m, desired surge m/s), row 0 is the start point.
+* ``x, y, theta, u, v``: the (filtered) state, interface frame (m, rad from east CCW, m/s, v positive to port).
+* ``out`` float64[GUIDANCE_NOUT=10], see the ``GO_*`` indices: desired yaw theta_d (rad, [0, 2pi)),
+  desired surge u_d (m/s), current waypoint index, leg length (m), leg direction alpha_k (rad), LOS point
+  x_los, y_los (m), finished flag, no_more_waypoints flag, circle_reaches_leg flag.
+* Returns 1 when the ship has finished (inside R_w_final of the last waypoint), else 0.
+
+Waypoint manager (E.4 ``los``): while waypoints remain, the next waypoint is reached when the ship is within
+R_w of it, or missed when the ship has passed the line through it orthogonal to the leg
+((p - w_k+1) . (w_k+1 - w_k) > 0, E.4 ``missed_waypoint``); then the index advances, or, at the last
+waypoint, ``no_more_waypoints`` is set.  After that, the run finishes the first step the ship is within
+R_w_final of the last waypoint (the flag latches).  LOS: the point on the leg's line at distance R_los from
+the ship, ahead along the leg (closed form of eq. 2.10-2.11).  When the circle does not reach the line
+(|cross-track| >= R_los) the LOS point is the foot of the perpendicular (steer straight at the line) and
+``circle_reaches_leg`` is 0.  theta_d = chi_d - beta with beta = asin(v/U) (v to port), beta = 0 at U = 0.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba
+import numpy as np
+from pydantic import Field, model_validator
+
+from shipsim.conventions import wrap_2pi
+from shipsim.gnc._base import GncParams, check_finite, check_waypoints
+
+GP_R_LOS, GP_R_W, GP_R_W_FINAL = range(3)
+GUIDANCE_NPARAMS = 3
+GS_IDX, GS_NO_MORE, GS_FINISHED = range(3)
+GUIDANCE_NSTATE = 3
+(GO_THETA_D, GO_U_D, GO_IDX, GO_LEG_LENGTH, GO_LEG_ANGLE, GO_X_LOS, GO_Y_LOS, GO_FINISHED, GO_NO_MORE,
+ GO_REACHES) = range(10)
+GUIDANCE_NOUT = 10
+
+DEFAULT_L_PP = 186.4
+"""L_pp of the monograph's tanker, m (the default R_los is 2 L_pp)."""
+
+
+class GuidanceParams(GncParams):
+    """LOS radius and acceptance radii.  Defaults: R_los = 2 L_pp (eq. 2.12, text), R_w = R_w_final = 50 m."""
+
+    R_los: float = Field(default=2.0 * DEFAULT_L_PP, gt=0.0, description="LOS circle radius, m (eq. 2.12: 2 L_pp)")
+    R_w: float = Field(default=50.0, ge=0.0, description="acceptance radius of intermediate waypoints, m")
+    R_w_final: float = Field(default=50.0, ge=0.0, description="acceptance radius of the final waypoint, m (<= R_w)")
+
+    @model_validator(mode="after")
+    def _final_inside(self) -> GuidanceParams:
+        if self.R_w_final > self.R_w:
+            raise ValueError(f"R_w_final ({self.R_w_final} m) must be <= R_w ({self.R_w} m) (eq. 5.4)")
+        return self
+
+    @classmethod
+    def from_vessel(cls, vessel: object, **overrides: object) -> GuidanceParams:
+        """R_los = 2 * vessel.L_pp (m); other fields from ``overrides``."""
+        kw: dict[str, object] = {"R_los": 2.0 * float(vessel.L_pp)}  # type: ignore[attr-defined]
+        kw.update(overrides)
+        return cls(**kw)  # type: ignore[arg-type]
+
+    def to_array(self) -> np.ndarray:
+        """The kernel's params vector float64[GUIDANCE_NPARAMS]."""
+        return np.array([self.R_los, self.R_w, self.R_w_final], dtype=np.float64)
+
+
+@numba.njit(cache=True)
+def los_point(
+    x: float, y: float, x0: float, y0: float, x1: float, y1: float, R: float
+) -> tuple[float, float, int]:
+    """The LOS point of eq. 2.10-2.11 in closed form: on the line through (x0, y0) -> (x1, y1), at distance R
+    from (x, y), the intersection ahead along the leg.  Returns (x_los, y_los, reaches); when the circle does
+    not reach the line (reaches = 0) the point is the foot of the perpendicular from (x, y)."""
+    dx = x1 - x0
+    dy = y1 - y0
+    L = math.sqrt(dx * dx + dy * dy)
+    tx = dx / L
+    ty = dy / L
+    px = x - x0
+    py = y - y0
+    s = px * tx + py * ty  # along-track coordinate of the ship
+    e = -px * ty + py * tx  # path-frame cross-track, positive left of the leg
+    h2 = R * R - e * e
+    if h2 > 0.0:
+        h = math.sqrt(h2)
+        reaches = 1
+    else:
+        h = 0.0
+        reaches = 0
+    return x0 + (s + h) * tx, y0 + (s + h) * ty, reaches
+
+
+@numba.njit(cache=True)
+def reached_waypoint(x: float, y: float, wx: float, wy: float, radius: float) -> bool:
+    """Inside (or on) the acceptance circle of radius ``radius`` (m) around (wx, wy)."""
+    return (x - wx) ** 2 + (y - wy) ** 2 <= radius * radius
+
+
+@numba.njit(cache=True)
+def missed_waypoint(x: float, y: float, wx0: float, wy0: float, wx1: float, wy1: float) -> bool:
+    """True when (x, y) is past the line through (wx1, wy1) orthogonal to the leg (wx0, wy0) -> (wx1, wy1)."""
+    return (x - wx1) * (wx1 - wx0) + (y - wy1) * (wy1 - wy0) > 0.0
+
+
+@numba.njit(cache=True)
+def guidance_step(
+    params: np.ndarray, state: np.ndarray, waypoints: np.ndarray,
+    x: float, y: float, theta: float, u: float, v: float, out: np.ndarray,
+) -> int:
+    """One guidance step (waypoint manager, then LOS); see the module docstring for the layout."""
+    n = waypoints.shape[0]
+    idx = int(state[GS_IDX])
+    if state[GS_NO_MORE] == 0.0:
+        if reached_waypoint(x, y, waypoints[idx, 0], waypoints[idx, 1], params[GP_R_W]) or missed_waypoint(
+            x, y, waypoints[idx - 1, 0], waypoints[idx - 1, 1], waypoints[idx, 0], waypoints[idx, 1]
+        ):
+            if idx == n - 1:
+                state[GS_NO_MORE] = 1.0
+            else:
+                idx += 1
+                state[GS_IDX] = float(idx)
+    elif reached_waypoint(x, y, waypoints[idx, 0], waypoints[idx, 1], params[GP_R_W_FINAL]):
+        state[GS_FINISHED] = 1.0
+    x0 = waypoints[idx - 1, 0]
+    y0 = waypoints[idx - 1, 1]
+    x1 = waypoints[idx, 0]
+    y1 = waypoints[idx, 1]
+    x_los, y_los, reaches = los_point(x, y, x0, y0, x1, y1, params[GP_R_LOS])
+    chi_d = math.atan2(y_los - y, x_los - x)  # eq. 2.9
+    U = math.sqrt(u * u + v * v)  # eq. 2.4
+    beta = 0.0
+    if U > 1e-9:
+        ratio = v / U
+        if ratio > 1.0:
+            ratio = 1.0
+        elif ratio < -1.0:
+            ratio = -1.0
+        beta = math.asin(ratio)  # eq. 2.6 with v to port
+    out[GO_THETA_D] = wrap_2pi(chi_d - beta)  # eq. 2.8
+    out[GO_U_D] = waypoints[idx, 2]
+    out[GO_IDX] = float(idx)
+    out[GO_LEG_LENGTH] = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2)
+    out[GO_LEG_ANGLE] = math.atan2(y1 - y0, x1 - x0)  # eq. 2.7
+    out[GO_X_LOS] = x_los
+    out[GO_Y_LOS] = y_los
+    out[GO_FINISHED] = state[GS_FINISHED]
+    out[GO_NO_MORE] = state[GS_NO_MORE]
+    out[GO_REACHES] = float(reaches)
+    return 1 if state[GS_FINISHED] != 0.0 else 0
+
+
+class GuidanceOutput(NamedTuple):
+    """One guidance step's outputs (SI, radians)."""
+
+    theta_d: float
+    """Desired yaw, rad from east CCW in [0, 2pi)."""
+    u_d: float
+    """Desired surge (the next waypoint's speed), m/s."""
+    waypoint_index: int
+    """Index of the waypoint being steered to (row of the waypoint table, >= 1)."""
+    leg_length: float
+    """Length of the current leg, m."""
+    leg_angle: float
+    """Direction of the current leg alpha_k, rad from east CCW in [-pi, pi]."""
+    x_los: float
+    """LOS point, east, m."""
+    y_los: float
+    """LOS point, north, m."""
+    finished: bool
+    """Inside R_w_final of the last waypoint (after all waypoints were passed)."""
+    no_more_waypoints: bool
+    """The last waypoint was reached (R_w) or missed."""
+    circle_reaches_leg: bool
+    """False when |cross-track| >= R_los (LOS point = foot of the perpendicular)."""
+
+
+class LosGuidance:
+    """Waypoint manager + enclosure LOS block.  ``step(x, y, theta, u, v) -> GuidanceOutput``.
+
+    Kernel :func:`guidance_step`; ``waypoints`` is float64[n, 3] with the start point as row 0.
+    """
+
+    def __init__(self, waypoints: object, params: GuidanceParams | None = None) -> None:
+        self.params = params if params is not None else GuidanceParams()
+        self.params_array = self.params.to_array()
+        self.waypoints = check_waypoints(waypoints)
+        self.state_array = np.zeros(GUIDANCE_NSTATE)
+        self.out_array = np.zeros(GUIDANCE_NOUT)
+        self.reset()
+
+    def reset(self, waypoints: object | None = None) -> None:
+        """Back to waypoint 1 (optionally with a new waypoint table)."""
+        if waypoints is not None:
+            self.waypoints = check_waypoints(waypoints)
+        self.state_array[:] = 0.0
+        self.state_array[GS_IDX] = 1.0
+
+    def step(self, x: float, y: float, theta: float, u: float, v: float) -> GuidanceOutput:
+        """Setpoints for the (filtered) state; see :class:`GuidanceOutput`."""
+        check_finite("LosGuidance.step", x, y, theta, u, v)
+        guidance_step(self.params_array, self.state_array, self.waypoints, float(x), float(y), float(theta),
+                      float(u), float(v), self.out_array)
+        o = self.out_array
+        return GuidanceOutput(
+            theta_d=float(o[GO_THETA_D]), u_d=float(o[GO_U_D]), waypoint_index=int(o[GO_IDX]),
+            leg_length=float(o[GO_LEG_LENGTH]), leg_angle=float(o[GO_LEG_ANGLE]), x_los=float(o[GO_X_LOS]),
+            y_los=float(o[GO_Y_LOS]), finished=bool(o[GO_FINISHED]), no_more_waypoints=bool(o[GO_NO_MORE]),
+            circle_reaches_leg=bool(o[GO_REACHES]),
+        )
+
+    @property
+    def waypoint_index(self) -> int:
+        """Index of the waypoint being steered to."""
+        return int(self.state_array[GS_IDX])
+
+    @property
+    def finished(self) -> bool:
+        """True once the ship is inside R_w_final of the last waypoint."""
+        return bool(self.state_array[GS_FINISHED])

@@ -1,0 +1,193 @@
+"""Path-following metrics of monograph section 5.3.1 (appendix E.4 ``append_current_errors``): cross-track
+error, width error, along-track error at the end, their mean/max, and the success criterion.
+
+Per-step kernel (``@numba.njit(cache=True)``, stateless)::
+
+    metric_step(waypoints, hull, x, y, theta, waypoint_index, out) -> int
+
+* ``waypoints`` float64[n, 3] (x, y, speed), start point as row 0; ``hull`` float64[m, 2] hull points in the
+  body frame (forward m, port m), e.g. ``vessel.hull_outline(n)``; ``x, y, theta`` the ship (m, rad);
+  ``waypoint_index`` the guidance's current waypoint index (after this step's update).
+* ``out`` float64[METRIC_NOUT=4]: [cte (m), width error (m), end index of the leg measured against,
+  distance to the final waypoint (m)].  Returns the end index of the leg used.
+
+Leg rule (the inside/after areas of figure 25): with current index k > 1, while the ship has not yet passed
+the line through waypoint k-1 orthogonal to the previous leg ((p - w_k-1) . (w_k-1 - w_k-2) < 0, it switched
+early because it entered R_w), the errors are measured against the previous leg w_k-2 -> w_k-1; otherwise
+against the current leg w_k-1 -> w_k.
+
+Sign (E.4 ``calc_intercept``): positive when the ship is "above" the line, i.e. on its side of larger y
+(north); for an exactly north-south line, positive on the west side.  The sign therefore does not depend on
+the direction the leg is sailed.
+
+Width error: the signed distance to the line of the hull point farthest from it (largest |distance|).  With
+``hull = centreline_points(L_pp)`` (bow and stern on the centreline) this is exactly E.4's
+``get_current_width_error``: cte + sign(cte) (L_pp/2) |sin(theta - alpha)|.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numba
+import numpy as np
+
+from shipsim.gnc._base import check_waypoints
+
+MO_CTE, MO_WE, MO_LEG, MO_ATE = range(4)
+METRIC_NOUT = 4
+
+
+def centreline_points(L_pp: float) -> np.ndarray:
+    """Bow and stern on the centreline, float64[2, 2] body coords (forward, port): the monograph's hull."""
+    return np.array([[0.5 * L_pp, 0.0], [-0.5 * L_pp, 0.0]], dtype=np.float64)
+
+
+@numba.njit(cache=True)
+def line_normal(x0: float, y0: float, x1: float, y1: float) -> tuple[float, float]:
+    """Unit normal of the line through the two points pointing to its positive ("above") side."""
+    dx = x1 - x0
+    dy = y1 - y0
+    if dx < 0.0 or (dx == 0.0 and dy < 0.0):
+        dx = -dx
+        dy = -dy
+    L = math.sqrt(dx * dx + dy * dy)
+    return -dy / L, dx / L
+
+
+@numba.njit(cache=True)
+def signed_cross_track(x: float, y: float, x0: float, y0: float, x1: float, y1: float) -> float:
+    """Cross-track error (m) of (x, y) to the line through (x0, y0), (x1, y1) with the monograph's sign."""
+    nx, ny = line_normal(x0, y0, x1, y1)
+    return (x - x0) * nx + (y - y0) * ny
+
+
+@numba.njit(cache=True)
+def metric_step(
+    waypoints: np.ndarray, hull: np.ndarray, x: float, y: float, theta: float, waypoint_index: float,
+    out: np.ndarray,
+) -> int:
+    """Cross-track and width error for one sample; see the module docstring for the layout and rules."""
+    k = int(waypoint_index)
+    n = waypoints.shape[0]
+    if k < 1:
+        k = 1
+    if k > n - 1:
+        k = n - 1
+    if k > 1:
+        dot = (x - waypoints[k - 1, 0]) * (waypoints[k - 1, 0] - waypoints[k - 2, 0]) + (
+            y - waypoints[k - 1, 1]
+        ) * (waypoints[k - 1, 1] - waypoints[k - 2, 1])
+        if dot < 0.0:  # still inside the previous leg's area
+            k -= 1
+    x0 = waypoints[k - 1, 0]
+    y0 = waypoints[k - 1, 1]
+    x1 = waypoints[k, 0]
+    y1 = waypoints[k, 1]
+    nx, ny = line_normal(x0, y0, x1, y1)
+    cte = (x - x0) * nx + (y - y0) * ny
+    c = math.cos(theta)
+    s = math.sin(theta)
+    we = cte
+    best = -1.0
+    for i in range(hull.shape[0]):
+        f = hull[i, 0]
+        p = hull[i, 1]
+        d = cte + (f * c - p * s) * nx + (f * s + p * c) * ny
+        if abs(d) > best:
+            best = abs(d)
+            we = d
+    out[MO_CTE] = cte
+    out[MO_WE] = we
+    out[MO_LEG] = float(k)
+    out[MO_ATE] = math.sqrt((x - waypoints[n - 1, 0]) ** 2 + (y - waypoints[n - 1, 1]) ** 2)
+    return k
+
+
+@numba.njit(cache=True)
+def track_errors(
+    waypoints: np.ndarray, hull: np.ndarray, xs: np.ndarray, ys: np.ndarray, thetas: np.ndarray,
+    waypoint_indices: np.ndarray, cte: np.ndarray, we: np.ndarray,
+) -> None:
+    """:func:`metric_step` over a whole track, writing ``cte`` and ``we`` (float64[n_samples] each)."""
+    out = np.zeros(METRIC_NOUT)
+    for i in range(xs.shape[0]):
+        metric_step(waypoints, hull, xs[i], ys[i], thetas[i], waypoint_indices[i], out)
+        cte[i] = out[MO_CTE]
+        we[i] = out[MO_WE]
+
+
+class PathErrorMeter:
+    """Per-step metric block (no I/O): ``step(x, y, theta, waypoint_index) -> (cte, we)``, keeping running
+    sums for the mean and maximum of |cte| and |we|.  Kernel :func:`metric_step`."""
+
+    def __init__(self, waypoints: object, hull: np.ndarray) -> None:
+        self.waypoints = check_waypoints(waypoints)
+        h = np.ascontiguousarray(np.asarray(hull, dtype=np.float64))
+        if h.ndim != 2 or h.shape[1] != 2 or h.shape[0] < 1:
+            raise ValueError(f"hull: expected float64[m, 2] body points (forward, port), got shape {h.shape}")
+        self.hull = h
+        self.out_array = np.zeros(METRIC_NOUT)
+        self.reset()
+
+    def reset(self) -> None:
+        """Clear the running sums."""
+        self.n = 0
+        self._sum_cte = 0.0
+        self._sum_we = 0.0
+        self.cte_max = 0.0
+        self.we_max = 0.0
+        self.ate = math.nan
+
+    def step(self, x: float, y: float, theta: float, waypoint_index: float) -> tuple[float, float]:
+        """Signed cross-track and width error (m) of this sample."""
+        metric_step(self.waypoints, self.hull, float(x), float(y), float(theta), float(waypoint_index),
+                    self.out_array)
+        cte, we = float(self.out_array[MO_CTE]), float(self.out_array[MO_WE])
+        self.n += 1
+        self._sum_cte += abs(cte)
+        self._sum_we += abs(we)
+        self.cte_max = max(self.cte_max, abs(cte))
+        self.we_max = max(self.we_max, abs(we))
+        self.ate = float(self.out_array[MO_ATE])
+        return cte, we
+
+    @property
+    def cte_mean(self) -> float:
+        """Mean |cte| so far, m."""
+        return self._sum_cte / self.n if self.n else math.nan
+
+    @property
+    def we_mean(self) -> float:
+        """Mean |we| so far, m."""
+        return self._sum_we / self.n if self.n else math.nan
+
+
+def along_track_error(x: float, y: float, waypoints: object) -> float:
+    """Distance (m) from (x, y) to the final waypoint: the ``ate`` compared with R_w_final in eq. 5.1."""
+    wp = np.asarray(waypoints, dtype=np.float64)
+    return math.hypot(x - wp[-1, 0], y - wp[-1, 1])
+
+
+def summarize(
+    cte: np.ndarray, we: np.ndarray, *, ate: float, R_w_final: float, beam: float,
+    finish_time_s: float | None = None,
+) -> dict[str, Any]:
+    """Run metrics: mean/max of |cte| and |we| (m), ``ate`` at the end (m), reached_final (eq. 5.1:
+    ate <= R_w_final), success (reached_final and cte_mean < beam/2, eq. 5.2).  Keys match RunResult.metrics."""
+    c = np.abs(np.asarray(cte, dtype=np.float64))
+    w = np.abs(np.asarray(we, dtype=np.float64))
+    cte_mean = float(c.mean()) if c.size else math.nan
+    reached = bool(math.isfinite(ate) and ate <= R_w_final)
+    return {
+        "cte_mean": cte_mean,
+        "cte_max": float(c.max()) if c.size else math.nan,
+        "we_mean": float(w.mean()) if w.size else math.nan,
+        "we_max": float(w.max()) if w.size else math.nan,
+        "ate": float(ate),
+        "reached_final": reached,
+        "finish_time_s": finish_time_s if (reached and finish_time_s is not None) else None,
+        "beam": float(beam),
+        "success": bool(reached and cte_mean < 0.5 * beam),
+    }

@@ -48,7 +48,15 @@ def _reason(err: dict[str, Any]) -> str:
 
 def from_validation_errors(errors: Iterable[dict[str, Any]], prefix: str = "") -> FieldError:
     """pydantic error dicts -> a :class:`FieldError` (loc joined, prefixed by ``prefix``)."""
-    return FieldError([(loc_to_field(e.get("loc", ()), prefix), _reason(e)) for e in errors])
+    out = []
+    for e in errors:
+        if e.get("type") == "json_invalid":  # its loc is ("body", character position)
+            loc = list(e.get("loc", ()))
+            where = f" at character {loc[-1]}" if loc and isinstance(loc[-1], int) else ""
+            out.append(("body", _reason(e) + where))
+        else:
+            out.append((loc_to_field(e.get("loc", ()), prefix), _reason(e)))
+    return FieldError(out)
 
 
 def from_pydantic(exc: ValidationError, prefix: str = "", rename: dict[str, str] | None = None) -> FieldError:

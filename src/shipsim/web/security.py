@@ -15,10 +15,6 @@ TOKEN_COOKIE = "shipsim_token"
 TOKEN_HEADER = "x-shipsim-token"
 
 
-class _TooLargeError(Exception):
-    pass
-
-
 async def _json_answer(send: Any, status: int, body: dict[str, Any]) -> None:
     raw = json.dumps(body).encode()
     await send(
@@ -50,29 +46,31 @@ class BodyLimitMiddleware:
             if name == b"content-length" and (not value.isdigit() or int(value) > self.max_bytes):
                 await _json_answer(send, 413, self._answer())
                 return
+        # read the body first (bounded), so an oversized stream is answered 413 before any route sees it
+        chunks: list[bytes] = []
         received = 0
-        started = False
-
-        async def limited_receive() -> Any:
-            nonlocal received
+        more = True
+        while more:
             msg = await receive()
-            if msg["type"] == "http.request":
-                received += len(msg.get("body", b""))
-                if received > self.max_bytes:
-                    raise _TooLargeError
-            return msg
-
-        async def tracking_send(msg: Any) -> None:
-            nonlocal started
-            if msg["type"] == "http.response.start":
-                started = True
-            await send(msg)
-
-        try:
-            await self.app(scope, limited_receive, tracking_send)
-        except _TooLargeError:
-            if not started:
+            if msg["type"] == "http.disconnect":
+                return
+            body = msg.get("body", b"")
+            received += len(body)
+            if received > self.max_bytes:
                 await _json_answer(send, 413, self._answer())
+                return
+            chunks.append(body)
+            more = bool(msg.get("more_body", False))
+        replayed = False
+
+        async def replay() -> Any:
+            nonlocal replayed
+            if not replayed:
+                replayed = True
+                return {"type": "http.request", "body": b"".join(chunks), "more_body": False}
+            return await receive()
+
+        await self.app(scope, replay, send)
 
 
 def presented_token(scope: Scope) -> str | None:

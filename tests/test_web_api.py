@@ -1,0 +1,480 @@
+"""HTTP API: the monograph's routes with its exact request bodies (figures 34-35), the runs API, validation
+(422 naming the field), the size limit (413), the token, persistence across restarts, the WebSocket.
+
+Oracle: the monograph's appendix E.1 (routes, bodies, ``{"success": ...}`` answers) and issue 5's list of
+bad inputs; no numerical tolerance is involved (the run loop's numbers are tested with the run module).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import pytest
+from fastapi.testclient import TestClient
+
+from shipsim.results import TIMESERIES_COLUMNS, RunResult, RunStatus
+from shipsim.scenario import Scenario
+from shipsim.web import ServerSettings, create_app
+
+# ---- a small stand-in of shipsim.run.LiveRun (the contract in the run module), until it lands ----------
+
+
+class FakeLiveRun:
+    """Kinematic stand-in: the ship heads for the next waypoint at its speed; same methods as LiveRun."""
+
+    def __init__(self, scenario: Scenario, seed: int | None = None) -> None:
+        self.sc = scenario
+        self.seed = scenario.seed if seed is None else seed
+        i = scenario.initial
+        self.t, self.x, self.y, self.theta, self.u = 0.0, i.x, i.y, i.theta, max(i.u, 1.0)
+        self.k = 0
+        self.rows: list[dict[str, float]] = []
+        self.status = RunStatus.RUNNING
+
+    def advance(self, n_steps: int) -> bool:
+        sc = self.sc
+        for _ in range(n_steps):
+            if self.status != RunStatus.RUNNING:
+                return True
+            w = sc.waypoints[self.k]
+            d = math.hypot(w.x - self.x, w.y - self.y)
+            radius = sc.R_w_final if self.k == len(sc.waypoints) - 1 else sc.R_w
+            if d <= max(radius, 1.0):
+                self.k += 1
+                if self.k == len(sc.waypoints):
+                    self.status = RunStatus.FINISHED
+                    return True
+                continue
+            self.theta = math.atan2(w.y - self.y, w.x - self.x) % (2 * math.pi)
+            self.u = w.speed * 10.0  # fast, so tests are short
+            self.x += self.u * math.cos(self.theta) * sc.dt
+            self.y += self.u * math.sin(self.theta) * sc.dt
+            self.t += sc.dt
+            self.rows.append(self.snapshot())
+            if self.t >= sc.time_limit_s:
+                self.status = RunStatus.TIME_LIMIT
+                return True
+        return False
+
+    def snapshot(self) -> dict[str, Any]:
+        return {"time": self.t, "x": self.x, "y": self.y, "theta": self.theta, "u": self.u, "v": 0.0, "r": 0.0,
+                "rudder": 0.01, "propeller": 1.0, "waypoint": self.k + 1, "cte": 0.5, "status": self.status.value}
+
+    def stop(self) -> None:
+        if self.status == RunStatus.RUNNING:
+            self.status = RunStatus.STOPPED
+
+    @property
+    def progress(self) -> float:
+        return 1.0 if self.status != RunStatus.RUNNING else min(1.0, self.t / self.sc.time_limit_s)
+
+    def result(self) -> RunResult:
+        df = pd.DataFrame(self.rows or [self.snapshot()])
+        for c in TIMESERIES_COLUMNS:
+            if c not in df:
+                base = c.split("_")[0]
+                df[c] = df.get(base, 0.0)
+        df = df[list(TIMESERIES_COLUMNS)].astype(float)
+        metrics = {"cte_mean": 0.5, "cte_max": 0.5, "we_mean": 1.0, "we_max": 1.0,
+                   "reached_final": self.status == RunStatus.FINISHED, "finish_time_s": self.t,
+                   "along_track_error": 0.0}
+        return RunResult(scenario=self.sc, seed=self.seed, status=self.status, metrics=metrics, timeseries=df)
+
+
+try:  # the real run loop once it has landed
+    from shipsim.run import LiveRun as _Real  # noqa: F401
+
+    FACTORY: Any = None
+except ImportError:
+    FACTORY = FakeLiveRun
+
+# ---- the monograph's exact request bodies (figures 34 and 35) ------------------------------------------
+
+FIG34 = {"position": {"x": 0.0, "y": 0.0, "theta": 1.57079632679}, "velocity": {"u": 1.0, "v": 0.0, "r": 0.0}}
+FIG35 = {
+    "from_gui": 0,
+    "position": {"x": [500.0, 1000.0, 1500.0, 2000.0, 2500.0], "y": [500.0, 1000.0, 1500.0, 2000.0, 2500.0]},
+    "velocity": [3.0, 4.5, 4.0, 4.5, 5.0],
+}
+
+
+def _client(tmp_path: Path, factory: Any = FACTORY, **kw: Any) -> TestClient:
+    kw.setdefault("data_dir", tmp_path / "data")
+    kw.setdefault("pace", 0.0)
+    return TestClient(create_app(ServerSettings(**kw), live_factory=factory))
+
+
+@pytest.fixture
+def client(tmp_path: Path) -> Iterator[TestClient]:
+    with _client(tmp_path) as c:
+        yield c
+
+
+def _wait(client: TestClient, run_id: str, timeout: float = 60.0, until: tuple[str, ...] = ()) -> dict[str, Any]:
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        r = client.get(f"/runs/{run_id}").json()
+        if (until and r["status"] in until) or (not until and r["status"] not in ("queued", "starting", "running")):
+            return r
+        time.sleep(0.05)
+    raise AssertionError(f"run {run_id} still {r['status']} after {timeout} s")
+
+
+def short_case(time_limit_s: float = 120.0, **changes: Any) -> dict[str, Any]:
+    """Case 3 as a scenario body, shortened (the run loop's numbers are not what this file tests)."""
+    from shipsim.scenario import case_scenario
+
+    d = case_scenario(3).model_dump(mode="json")
+    d.update(time_limit_s=time_limit_s, reported=None, **changes)
+    return d
+
+
+def _fields(resp: Any) -> list[str]:
+    assert resp.status_code == 422, resp.text
+    body = resp.json()
+    assert body["success"] is False
+    return [d["field"] for d in body["detail"]]
+
+
+# ---- the monograph's routes ------------------------------------------------------------------------------
+
+
+def test_monograph_bodies_start_and_end(client: TestClient) -> None:
+    r = client.post("/initialCondition", json=FIG34)
+    assert (r.status_code, r.json()) == (200, {"success": True})
+    r = client.post("/waypoints", json=FIG35)
+    assert (r.status_code, r.json()) == (200, {"success": True})
+    r = client.get("/start", params={"pace": 5.0})
+    assert r.status_code == 200 and r.json()["success"] is True
+    run_id = r.json()["run_id"]
+    run = client.get(f"/runs/{run_id}").json()
+    assert run["source"] == "start"
+    sc = run["scenario"]
+    assert sc["initial"] == {"x": 0.0, "y": 0.0, "theta": 1.57079632679, "u": 1.0, "v": 0.0, "r": 0.0}
+    assert [(w["x"], w["y"], w["speed"]) for w in sc["waypoints"]] == list(
+        zip(FIG35["position"]["x"], FIG35["position"]["y"], FIG35["velocity"], strict=True)
+    )
+    r = client.get("/end")
+    assert (r.status_code, r.json()) == (200, {"success": True})
+    assert _wait(client, run_id)["status"] == "stopped"
+    r = client.get("/shutdown")
+    assert (r.status_code, r.json()) == (200, {"success": True})
+
+
+def test_monograph_bodies_as_raw_text(client: TestClient) -> None:
+    """The bodies exactly as typed in Insomnia (whitespace and all), sent as bytes."""
+    raw34 = '{\n  "position": {\n    "x": 0.0,\n    "y": 0.0,\n    "theta": 1.57079632679\n  },\n' \
+            '  "velocity": {\n    "u": 1.0,\n    "v": 0.0,\n    "r": 0.0\n  }\n}'
+    raw35 = '{\n  "from_gui": 0,\n  "position": {\n    "x": [500.0, 1000.0, 1500.0, 2000.0, 2500.0],\n' \
+            '    "y": [500.0, 1000.0, 1500.0, 2000.0, 2500.0]\n  },\n  "velocity": [3.0, 4.5, 4.0, 4.5, 5.0]\n}'
+    h = {"Content-Type": "application/json"}
+    assert client.post("/initialCondition", content=raw34, headers=h).json() == {"success": True}
+    assert client.post("/waypoints", content=raw35, headers=h).json() == {"success": True}
+
+
+def test_shutdown_stops_every_run(client: TestClient) -> None:
+    ids = [client.post("/runs", json={"case": "case03", "pace": 1.0}).json()["id"] for _ in range(2)]
+    assert client.get("/shutdown").json() == {"success": True}
+    assert {_wait(client, i)["status"] for i in ids} == {"stopped"}
+
+
+BAD_INITIAL = [
+    ("malformed", b'{"position": {"x": 0.0,', "body"),
+    ("missing", {"position": {"x": 0.0, "y": 0.0, "theta": 0.0}, "velocity": {"u": 1.0, "v": 0.0}}, "velocity.r"),
+    ("unknown", {**FIG34, "accel": 1}, "accel"),
+    ("unknown nested", {"position": {**FIG34["position"], "z": 1.0}, "velocity": FIG34["velocity"]}, "position.z"),
+    ("nan", b'{"position": {"x": NaN, "y": 0, "theta": 0}, "velocity": {"u": 1, "v": 0, "r": 0}}', "position.x"),
+    ("inf", b'{"position": {"x": 0, "y": 1e999, "theta": 0}, "velocity": {"u": 1, "v": 0, "r": 0}}', "position.y"),
+    ("string", {"position": {"x": "east", "y": 0, "theta": 0}, "velocity": FIG34["velocity"]}, "position.x"),
+    ("u range", {"position": FIG34["position"], "velocity": {"u": 99.0, "v": 0.0, "r": 0.0}}, "velocity.u"),
+    ("not an object", [1, 2, 3], "body"),
+]
+
+
+@pytest.mark.parametrize(("label", "body", "field"), BAD_INITIAL, ids=[b[0] for b in BAD_INITIAL])
+def test_bad_initial_condition_is_422_and_keeps_the_valid_one(
+    client: TestClient, label: str, body: Any, field: str
+) -> None:
+    assert client.post("/initialCondition", json=FIG34).status_code == 200
+    if isinstance(body, bytes):
+        r = client.post("/initialCondition", content=body, headers={"Content-Type": "application/json"})
+    else:
+        r = client.post("/initialCondition", json=body)
+    assert field in _fields(r), r.json()
+    kept = client.app.state.ctx.session.initial  # type: ignore[attr-defined]
+    assert (kept.x, kept.theta, kept.u) == (0.0, 1.57079632679, 1.0)
+
+
+def _wps(x: list[float], y: list[float], v: list[float], **extra: Any) -> dict[str, Any]:
+    return {"from_gui": 0, "position": {"x": x, "y": y}, "velocity": v, **extra}
+
+
+BAD_WAYPOINTS = [
+    ("unequal y", _wps([500.0, 1000.0], [500.0], [3.0, 4.0]), "position.y"),
+    ("unequal velocity", _wps([500.0, 1000.0], [500.0, 1000.0], [3.0]), "velocity"),
+    ("none", _wps([], [], []), "position.x"),
+    ("zero-length leg", _wps([500.0, 500.0], [500.0, 500.0], [3.0, 4.0]), "position.x[1]"),
+    ("first leg zero", _wps([0.0, 500.0], [0.0, 500.0], [3.0, 4.0]), "position.x[0]"),
+    ("negative speed", _wps([500.0], [500.0], [-3.0]), "velocity[0]"),
+    ("zero speed", _wps([500.0], [500.0], [0.0]), "velocity[0]"),
+    ("above the vessel's top speed", _wps([500.0], [500.0], [11.0]), "velocity[0]"),
+    ("absurd speed", _wps([500.0], [500.0], [500.0]), "velocity[0]"),
+    ("nan", b'{"from_gui": 0, "position": {"x": [NaN], "y": [1.0]}, "velocity": [3.0]}', "position.x[0]"),
+    ("unknown field", _wps([500.0], [500.0], [3.0], heading=[0.0]), "heading"),
+    ("missing velocity", {"from_gui": 0, "position": {"x": [500.0], "y": [500.0]}}, "velocity"),
+    ("bad from_gui", _wps([500.0], [500.0], [3.0], from_gui=7), "from_gui"),
+    ("from_gui without viewer", _wps([500.0], [500.0], [3.0], from_gui=1), "from_gui"),
+    ("malformed", b'{"from_gui": 0, "position": ', "body"),
+]
+
+
+@pytest.mark.parametrize(("label", "body", "field"), BAD_WAYPOINTS, ids=[b[0] for b in BAD_WAYPOINTS])
+def test_bad_waypoints_are_422_and_keep_the_valid_ones(
+    client: TestClient, label: str, body: Any, field: str
+) -> None:
+    assert client.post("/waypoints", json=FIG35).status_code == 200
+    if isinstance(body, bytes):
+        r = client.post("/waypoints", content=body, headers={"Content-Type": "application/json"})
+    else:
+        r = client.post("/waypoints", json=body)
+    assert field in _fields(r), r.json()
+    kept = client.app.state.ctx.session.waypoints  # type: ignore[attr-defined]
+    assert [w.speed for w in kept] == FIG35["velocity"]
+
+
+def test_initial_condition_on_waypoint_zero_is_422(client: TestClient) -> None:
+    client.post("/waypoints", json=FIG35)
+    body = {"position": {"x": 500.0, "y": 500.0, "theta": 0.0}, "velocity": {"u": 1.0, "v": 0.0, "r": 0.0}}
+    assert _fields(client.post("/initialCondition", json=body)) == ["position"]
+
+
+def test_from_gui_takes_the_viewers_waypoints(client: TestClient) -> None:
+    gui = {"waypoints": [{"x": 100.0, "y": 700.0, "speed": 3.0}, {"x": 900.0, "y": 900.0, "speed": 4.0}]}
+    assert client.post("/gui/waypoints", json=gui).status_code == 200
+    assert client.post("/waypoints", json={"from_gui": 1}).json() == {"success": True}
+    kept = client.app.state.ctx.session.waypoints  # type: ignore[attr-defined]
+    assert [(w.x, w.y) for w in kept] == [(100.0, 700.0), (900.0, 900.0)]
+
+
+def test_start_answers_500_when_the_run_cannot_be_built(tmp_path: Path) -> None:
+    def broken(scenario: Scenario, seed: int | None) -> Any:
+        raise RuntimeError("no simulator")
+
+    with _client(tmp_path, factory=broken) as c:
+        r = c.get("/start")
+        assert r.status_code == 500 and r.json()["success"] is False
+
+
+def test_start_answers_504_when_the_run_does_not_start_in_time(tmp_path: Path) -> None:
+    def slow(scenario: Scenario, seed: int | None) -> Any:
+        time.sleep(1.0)
+        return (FACTORY or FakeLiveRun)(scenario, seed)
+
+    with _client(tmp_path, factory=slow, start_timeout_s=0.2) as c:
+        r = c.get("/start")
+        assert r.status_code == 504 and r.json()["success"] is False
+
+
+# ---- the runs API --------------------------------------------------------------------------------------
+
+
+def test_runs_lifecycle_files_and_persistence(tmp_path: Path) -> None:
+    with _client(tmp_path) as c:
+        r = c.post("/runs", json={"scenario": short_case(), "seed": 7})
+        assert r.status_code == 201, r.text
+        run_id = r.json()["id"]
+        run = _wait(c, run_id)
+        assert run["status"] in ("finished", "time_limit")
+        assert run["progress"] == 1.0 and run["metrics"]["cte_mean"] is not None
+        assert run["seed"] == 7 and "path" in run["plots"]
+        assert run_id in [x["id"] for x in c.get("/runs").json()]
+    with _client(tmp_path) as c:  # a restarted server serves earlier runs
+        run = c.get(f"/runs/{run_id}").json()
+        assert run["status"] in ("finished", "time_limit") and run["scenario"]["name"] == "case03"
+        ts = c.get(f"/runs/{run_id}/timeseries").json()
+        assert ts["partial"] is False and set(TIMESERIES_COLUMNS) <= set(ts["columns"])
+        assert ts["rows"] == len(ts["data"]["time"]) > 10
+        csv = c.get(f"/runs/{run_id}/timeseries", params={"format": "csv", "columns": "time,x,cte"})
+        assert csv.headers["content-type"].startswith("text/csv")
+        assert csv.text.splitlines()[0] == "time,x,cte"
+        png = c.get(f"/runs/{run_id}/plots/path")
+        assert png.status_code == 200 and png.content[:8] == b"\x89PNG\r\n\x1a\n"
+        assert c.get(f"/runs/{run_id}/plots/..%2Fshipsim.db").status_code == 404
+        assert c.get(f"/runs/{run_id}/plots/nosuch").status_code == 404
+        assert _fields(c.get(f"/runs/{run_id}/timeseries", params={"columns": "nosuch"})) == ["columns"]
+        assert c.delete(f"/runs/{run_id}").json() == {"success": True, "id": run_id}
+        assert c.get(f"/runs/{run_id}").status_code == 404
+        assert not (tmp_path / "data" / "runs" / run_id).exists()
+
+
+def test_a_server_stop_marks_active_runs_interrupted(tmp_path: Path) -> None:
+    with _client(tmp_path) as c:
+        run_id = c.post("/runs", json={"case": "case03", "pace": 1.0}).json()["id"]
+        _wait(c, run_id, until=("running",))
+    with _client(tmp_path) as c:
+        run = c.get(f"/runs/{run_id}").json()
+        assert run["status"] == "interrupted" and "stopped" in run["error"]
+
+
+def test_runs_side_by_side_and_one_after_another(client: TestClient) -> None:
+    ids = [client.post("/runs", json={"scenario": short_case(60.0), "seed": i}).json()["id"] for i in range(3)]
+    assert {_wait(client, i)["status"] for i in ids} <= {"finished", "time_limit"}
+    again = client.post("/runs", json={"scenario": short_case(60.0)}).json()["id"]
+    assert _wait(client, again)["status"] in ("finished", "time_limit")
+
+
+def test_stop_a_run_over_rest(client: TestClient) -> None:
+    run_id = client.post("/runs", json={"case": "3", "pace": 1.0}).json()["id"]
+    _wait(client, run_id, until=("running",))
+    assert client.post(f"/runs/{run_id}/stop").json()["stopping"] is True
+    assert _wait(client, run_id)["status"] == "stopped"
+
+
+def test_bad_run_requests_are_422_naming_the_field(client: TestClient) -> None:
+    assert _fields(client.post("/runs", json={})) == ["case"]
+    assert _fields(client.post("/runs", json={"case": "case03", "scenario": short_case()})) == ["case"]
+    assert _fields(client.post("/runs", json={"case": "case99"})) == ["case"]
+    assert _fields(client.post("/runs", json={"case": "case03", "pace": -1})) == ["pace"]
+    assert _fields(client.post("/runs", json={"case": "case03", "colour": "red"})) == ["colour"]
+    assert _fields(client.post("/runs", json={"scenario": short_case(vessel="/etc/passwd")})) == ["scenario.vessel"]
+    assert _fields(client.post("/runs", json={"scenario": short_case(vessel="vessels/tanker_l186.toml")})) == [
+        "scenario.vessel"
+    ]
+    assert _fields(client.post("/runs", json={"scenario": short_case(environment="../x")})) == [
+        "scenario.environment"
+    ]
+    assert "scenario.R_w" in _fields(client.post("/runs", json={"scenario": short_case(R_w=-5.0)}))
+    assert _fields(client.post("/runs", json={"scenario": short_case(waypoints=[])})) == ["scenario.waypoints"]
+    fast = short_case(waypoints=[{"x": 500.0, "y": 500.0, "speed": 11.0}])
+    assert _fields(client.post("/runs", json={"scenario": fast})) == ["scenario.waypoints[0].speed"]
+    raw = json.dumps({"scenario": short_case()}).replace('"dt": 0.1', '"dt": NaN').encode()
+    assert _fields(client.post("/runs", content=raw, headers={"Content-Type": "application/json"})) == [
+        "scenario.dt"
+    ]
+    assert client.get("/runs/nosuch").status_code == 404
+
+
+def test_body_over_the_size_limit_is_413(tmp_path: Path) -> None:
+    with _client(tmp_path, max_body_bytes=4096) as c:
+        big = {"from_gui": 0, "position": {"x": [1.0] * 2000, "y": [1.0] * 2000}, "velocity": [3.0] * 2000}
+        r = c.post("/waypoints", json=big)
+        assert r.status_code == 413 and r.json()["detail"][0]["field"] == "body"
+
+        def chunks() -> Iterator[bytes]:  # no Content-Length: the streamed size is what counts
+            yield b'{"from_gui": 0, "position": {"x": ['
+            for _ in range(2000):
+                yield b"1.0, "
+            yield b"1.0]}}"
+
+        r = c.post("/waypoints", content=chunks(), headers={"Content-Type": "application/json"})
+        assert r.status_code == 413
+        assert c.post("/waypoints", json=FIG35).status_code == 200
+
+
+def test_token_is_required_off_loopback(tmp_path: Path) -> None:
+    with _client(tmp_path, host="0.0.0.0", token="s3cret") as c:
+        assert c.get("/cases").status_code == 401
+        assert c.get("/cases", headers={"Authorization": "Bearer nope"}).status_code == 403
+        assert c.get("/cases", headers={"Authorization": "Bearer s3cret"}).status_code == 200
+        assert c.get("/runs", headers={"X-Shipsim-Token": "s3cret"}).status_code == 200
+        assert c.post("/initialCondition", json=FIG34).status_code == 401
+        assert c.get("/start").status_code == 401
+        page = c.get("/", params={"token": "s3cret"})
+        assert page.status_code == 200 and "shipsim_token" in page.headers["set-cookie"]
+        assert c.get("/static/viewer.js").status_code == 200  # the cookie the page got
+        c.cookies.clear()
+        assert c.get("/static/viewer.js").status_code == 401
+        with pytest.raises(Exception), c.websocket_connect("/ws/runs/abc"):  # noqa: B017
+            pass
+
+
+def test_settings_generate_a_token_off_loopback() -> None:
+    from shipsim.web.settings import with_token
+
+    assert with_token(ServerSettings(host="127.0.0.1")).token is None
+    assert with_token(ServerSettings(host="::1")).token is None
+    assert len(with_token(ServerSettings(host="0.0.0.0")).token or "") > 20
+
+
+# ---- catalogue, docs, viewer ---------------------------------------------------------------------------
+
+
+def test_catalogue_docs_and_page(client: TestClient) -> None:
+    cases = client.get("/cases").json()
+    assert [c["name"] for c in cases] == [f"case{i:02d}" for i in range(1, 12)]
+    assert client.get("/cases/case03").json()["sensor_noise"] is True
+    assert client.get("/cases/nosuch").status_code == 404
+    assert "tanker_l186" in client.get("/vessels").json()
+    v = client.get("/vessels/tanker_l186").json()
+    assert v["L_pp"] == 186.4 and v["beam"] == 32.2 and len(v["outline"]) == 80
+    assert np.ptp([p[0] for p in v["outline"]]) == pytest.approx(186.4, rel=1e-3)  # drawn to scale
+    assert 9.0 < v["speed_max"] < 12.0
+    assert client.get("/vessels/..%2F..%2Fetc").status_code == 404
+    assert {"main", "case11"} <= set(client.get("/environments").json())
+    assert client.get("/docs").status_code == 200
+    paths = client.get("/openapi.json").json()["paths"]
+    for p in ("/initialCondition", "/waypoints", "/start", "/end", "/shutdown", "/runs", "/runs/{run_id}",
+              "/runs/{run_id}/timeseries", "/runs/{run_id}/plots/{name}", "/runs/{run_id}/bag", "/cases",
+              "/vessels", "/environments"):
+        assert p in paths, p
+    page = client.get("/")
+    assert page.status_code == 200 and "viewer.js" in page.text
+    assert "http://" not in page.text and "https://" not in page.text.replace("https://www.openstreetmap", "")
+    cfg = client.get("/config").json()
+    assert cfg["origin"] == {"lat": -23.06255, "lon": -44.2772}
+
+
+def test_scenario_check_accepts_json_and_toml(client: TestClient) -> None:
+    from shipsim.resources import resolve
+
+    toml_text = resolve("cases", "case03").read_text()
+    r = client.post("/scenarios/check", content=toml_text, headers={"Content-Type": "application/toml"})
+    assert r.status_code == 200 and r.json()["scenario"]["name"] == "case03"
+    r = client.post("/scenarios/check", json=short_case())
+    assert r.status_code == 200
+    assert _fields(client.post("/scenarios/check", content="name = [", headers={"Content-Type": "text/plain"})) == [
+        "body"
+    ]
+    assert _fields(client.post("/scenarios/check", json=short_case(R_w=-1.0, R_w_final=-1.0)))[0].startswith(
+        "scenario.R_w"
+    )
+
+
+def test_websocket_streams_hello_states_and_end(client: TestClient) -> None:
+    run_id = client.post("/runs", json={"scenario": short_case(60.0), "pace": 200.0}).json()["id"]
+    with client.websocket_connect(f"/ws/runs/{run_id}") as ws:
+        hello = ws.receive_json()
+        assert hello["type"] == "hello" and hello["scenario"]["name"] == "case03"
+        states = []
+        while True:
+            m = ws.receive_json()
+            if m["type"] == "end":
+                break
+            states.append(m)
+    assert len(states) >= 2
+    keys = {"time", "x", "y", "theta", "u", "v", "r", "rudder", "propeller", "waypoint", "cte", "status", "progress"}
+    assert keys <= set(states[-1])
+    assert states[-1]["time"] > states[0]["time"]
+    assert m["status"] in ("finished", "time_limit")
+    with client.websocket_connect(f"/ws/runs/{run_id}") as ws:  # an ended run: hello with its track, then end
+        hello = ws.receive_json()
+        assert len(hello["history"]["x"]) > 2
+        assert ws.receive_json()["type"] == "end"
+
+
+def test_bag_route(client: TestClient) -> None:
+    run_id = client.post("/runs", json={"scenario": short_case(30.0)}).json()["id"]
+    _wait(client, run_id)
+    r = client.get(f"/runs/{run_id}/bag")
+    assert r.status_code in (200, 404)
+    if r.status_code == 200:
+        assert r.headers["content-type"] == "application/zip"
+    else:
+        assert "bag" in r.json()["message"]

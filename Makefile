@@ -25,8 +25,18 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(VENV)/bin/mypy
 
-unit: $(STAMP)
+unit: $(STAMP) web browser
 	$(VENV)/bin/pytest -q
+
+# the viewer's browser libraries (npm registry) copied into src/shipsim/web/static/vendor/
+WEB_FRONT := src/shipsim/web/frontend
+web: src/shipsim/web/static/vendor/leaflet/leaflet.js
+src/shipsim/web/static/vendor/leaflet/leaflet.js: $(WEB_FRONT)/package.json $(WEB_FRONT)/package-lock.json
+	cd $(WEB_FRONT) && npm ci --no-audit --no-fund && npm run build
+
+# Debian's chromium for the viewer's end-to-end test
+browser:
+	@test -x /usr/bin/chromium || (apt-get update && apt-get install -y chromium)
 
 test: lint typecheck unit
 

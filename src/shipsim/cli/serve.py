@@ -58,4 +58,4 @@ def register(app: typer.Typer) -> None:
             typer.echo(f"token required on every route; open the viewer at {url}?token={settings.token}")
         else:
             typer.echo(f"viewer: {url}   API docs: {url}docs   data: {data_dir}")
-        uvicorn.run(app_, host=host, port=port, log_level=log_level, ws="websockets")
+        uvicorn.run(app_, host=host, port=port, log_level=log_level, ws="websockets-sansio")

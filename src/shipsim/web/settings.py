@@ -46,8 +46,8 @@ class ServerSettings:
     start_timeout_s: float = 15.0
 
     def __post_init__(self) -> None:
-        if not 0 < self.port < 65536:
-            raise InputError(f"port: {self.port} outside 1..65535")
+        if not 0 <= self.port < 65536:
+            raise InputError(f"port: {self.port} outside 0..65535 (0 = any free port)")
         if not self.pace >= 0.0:
             raise InputError(f"pace: {self.pace} must be >= 0 (0 = fast time)")
         if self.max_parallel < 1:

@@ -1,0 +1,99 @@
+"""End to end in headless Chromium (Debian's, driven by Playwright): open the viewer, drag a waypoint, start
+case 3, see the ship move and the panel change, end; the screenshot is kept in test-artifacts/.
+
+Oracle: the issue's acceptance list (what a user sees and does); the dragged position is checked against the
+scenario the server ran (``GET /runs/{id}``), to the 0.1 m the viewer rounds a dragged position to.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+import urllib.request
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from shipsim.web import ServerSettings
+from shipsim.web.background import serve_in_thread
+
+CHROMIUM = Path("/usr/bin/chromium")
+ARTIFACTS = Path(__file__).resolve().parents[1] / "test-artifacts"
+FLAGS = [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+]
+
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
+
+
+
+
+def _get(url: str) -> Any:
+    with urllib.request.urlopen(url, timeout=10) as r:  # loopback only
+        return json.loads(r.read())
+
+
+def _panel(page: Any) -> dict[str, str]:
+    ids = ("p-time", "p-x", "p-y", "p-theta", "p-u", "p-rudder", "p-propeller", "p-waypoint", "p-cte", "p-status")
+    return {i: page.text_content(f"#{i}") for i in ids}
+
+
+def test_viewer_drag_start_case3_watch_and_end(tmp_path: Path) -> None:
+    if not CHROMIUM.exists():
+        pytest.skip("Debian chromium missing: `make browser` installs it")
+    sync_api = pytest.importorskip("playwright.sync_api")
+    from test_web_api import FACTORY
+
+    settings = ServerSettings(port=0, data_dir=tmp_path / "data", pace=60.0)
+    ARTIFACTS.mkdir(exist_ok=True)
+    shot = ARTIFACTS / "viewer_e2e.png"
+    with serve_in_thread(settings, live_factory=FACTORY) as base, sync_api.sync_playwright() as pw:
+        browser = pw.chromium.launch_persistent_context(
+            str(tmp_path / "chromium-profile"), executable_path=str(CHROMIUM), headless=True, args=FLAGS,
+            viewport={"width": 1400, "height": 860},
+        )
+        try:
+            page = browser.pages[0] if browser.pages else browser.new_page()
+            errors: list[str] = []
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(base + "/", wait_until="load")
+            page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+            page.select_option("#case-select", "case03")
+            page.wait_for_function("(window.shipsimViewer.state.scenario || {}).name === 'case03'")
+            before = page.evaluate("window.shipsimViewer.state.scenario.waypoints[1]")
+            sx, sy = page.evaluate("window.shipsimViewer.waypointScreen(2)")
+            page.mouse.move(sx, sy)
+            page.mouse.down()
+            for k in range(1, 11):
+                page.mouse.move(sx + 8 * k, sy + 3 * k)
+            page.mouse.up()
+            after = page.evaluate("window.shipsimViewer.state.scenario.waypoints[1]")
+            assert after["x"] > before["x"] + 10 and after["y"] < before["y"] - 1, (before, after)
+            assert "wp 2" in (page.text_content("#p-selected") or "")
+            page.fill("#pace", "60")
+            page.click("#btn-start")
+            page.wait_for_function("window.shipsimViewer.state.stateCount >= 3", timeout=60_000)
+            first = _panel(page)
+            page.wait_for_function(
+                "(t0) => { const s = window.shipsimViewer.state.snap; return s && s.time > t0 + 5; }",
+                arg=float(first["p-time"].split()[0]), timeout=60_000,
+            )
+            time.sleep(0.3)
+            second = _panel(page)
+            assert second["p-time"] != first["p-time"] and second["p-x"] != first["p-x"], (first, second)
+            assert second["p-status"] == "running"
+            run_id = page.text_content("#p-run")
+            run = _get(f"{base}/runs/{run_id}")
+            wp = run["scenario"]["waypoints"][1]
+            assert (wp["x"], wp["y"]) == (after["x"], after["y"])  # start used the dragged position
+            assert len(page.evaluate("window.shipsimViewer.state.track")) >= 2
+            page.screenshot(path=str(shot))
+            page.click("#btn-end")
+            page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)
+            assert _get(f"{base}/runs/{run_id}")["status"] == "stopped"
+            assert not errors, errors
+        finally:
+            browser.close()
+    assert shot.stat().st_size > 10_000

@@ -100,7 +100,14 @@ def test_f_hat_coefficient_is_eq_2_39():
     assert SurgeParams().f_hat_coefficient == pytest.approx(-1.9091e-4, rel=1e-4)
 
 
-def _time_estimate_by_hand(d, x0, xd, theta0, v0, zeta, phi=0.19, F=0.08, C=0.7):
+def test_surge_defaults():
+    p = SurgeParams()
+    assert (p.phi, p.C_corr) == (0.19, 0.7)
+    # E.5: F = kf_constant_tuning_factor * KF_CONSTANT * 5.18e-5 = 12 * 13 * 5.18e-5
+    assert abs(p.F - 0.0080808) < 1e-12
+
+
+def _time_estimate_by_hand(d, x0, xd, theta0, v0, zeta, phi=0.19, F=0.0080808, C=0.7):
     delta = xd - x0
     t_lin = d / ((x0 + xd) / 2)  # eq. 2.41
 
@@ -124,7 +131,7 @@ def _time_estimate_by_hand(d, x0, xd, theta0, v0, zeta, phi=0.19, F=0.08, C=0.7)
 
 def test_time_estimate_eq_2_40_to_2_49():
     d, x0, xd, th0, v0, zeta = 707.1, 2.0, 3.0, 1.2, 0.05, math.pi / 4
-    got = surge_time_estimate(0.19, 0.08, 0.7, 0.01, 0.0, d, x0, xd, th0, v0, zeta)
+    got = surge_time_estimate(0.19, 0.0080808, 0.7, 0.01, 0.0, d, x0, xd, th0, v0, zeta)
     t_corr, t_est, t_lin, t_exp, theta_ss, dist = _time_estimate_by_hand(d, x0, xd, th0, v0, zeta)
     assert dist(got[3]) == pytest.approx(d, rel=1e-8)  # t_estExp solves eq. 2.43
     np.testing.assert_allclose(got, (t_corr, t_est, t_lin, t_exp, theta_ss), rtol=1e-8)
@@ -138,7 +145,7 @@ def test_sliding_mode_law_eq_2_50_for_known_inputs():
     for u in (2.0, 2.5, 2.9, 3.0, 3.1, 3.5):  # first step latches u0 = 2.0 for the leg
         tau = ctl.step(u, 0.0, 1.2, 3.0, 1.0, d, zeta)
         s = u - 3.0
-        a = 1.9091e-4 * u * abs(u) - (abs((2.0 - 3.0) / t_corr) + 0.08) * max(-1.0, min(1.0, s / 0.19))
+        a = 1.9091e-4 * u * abs(u) - (abs((2.0 - 3.0) / t_corr) + 0.0080808) * max(-1.0, min(1.0, s / 0.19))
         assert tau == pytest.approx(a * m_tot, rel=1e-4)  # rel 1e-4: eq. 2.39's printed 5 digits
     assert ctl.estimated_leg_time == pytest.approx(t_corr, rel=1e-8)
 

@@ -150,13 +150,18 @@ SURGE_NSTATE = 10
 
 
 class SurgeParams(GncParams):
-    """Sliding-mode surge controller of eq. 2.35-2.50; defaults are the monograph's (text) values."""
+    """Sliding-mode surge controller of eq. 2.35-2.50; defaults are the monograph's (F from appendix E.5)."""
 
     mass: float = Field(default=40415.0e3, gt=0.0, description="ship mass m, kg")
     X_udot: float = Field(default=-3375.0e3, le=0.0, description="surge added mass X_udot, kg")
     X_uu: float = Field(default=-8.36e3, le=0.0, description="quadratic surge damping X_|u|u, N/(m/s)^2")
     phi: float = Field(default=0.19, gt=0.0, description="boundary layer of sat(s/phi), m/s")
-    F: float = Field(default=0.08, ge=0.0, description="uncertainty bound F of eq. 2.38, m/s^2 (text; E.5 has 0.00808)")
+    F: float = Field(
+        default=12 * 13 * 5.18e-5,
+        ge=0.0,
+        description="uncertainty bound F of eq. 2.38, m/s^2: E.5's 12 * 13 * 5.18e-5 = 0.0080808 (the text prints "
+        "0.08, which saturates the propeller ahead/astern in a limit cycle; see docs/gnc.md)",
+    )
     C_corr: float = Field(default=0.7, gt=0.0, description="C_corr of eq. 2.44, -")
     time_correction: Literal["eq_2_44", "none"] = Field(
         default="eq_2_44", description="eq_2_44: t_estCorr of eq. 2.44; none: t_est of eq. 2.40 as is"

@@ -33,11 +33,12 @@ from shipsim.conventions import (
     wrap_2pi,
 )
 from shipsim.environment.config import Environment
-from shipsim.environment.waves import drift_loads, drift_sum, wave_components, wf_motion
+from shipsim.environment.waves import drift_loads, drift_sum, hull_tables, wave_components, wf_motion
 from shipsim.environment.wind import wind_loads
 from shipsim.errors import InputError, SimulationDivergedError
 from shipsim.state import NSTATE, PROPELLER, RUDDER, ShipState
 from shipsim.vessel.config import Vessel
+from shipsim.vessel.fastmath import sincos
 from shipsim.vessel.mmg import (
     VP_B,
     VP_DELTA_MAX,
@@ -63,7 +64,9 @@ EP_WIND_N = 3  #: wind velocity (toward), north component, m/s
 EP_RHO_AIR = 4  #: air density, kg/m^3
 EP_WAVE_DIR = 5  #: wave travel direction, rad from east CCW
 EP_DRIFT_S = 6  #: mean-drift weight sum A_k^2 (1 - exp(-2 k d)), m^2
-NEP = 7
+EP_WAVE_COS = 7  #: cos of the wave direction
+EP_WAVE_SIN = 8  #: sin of the wave direction
+NEP = 9
 
 
 class SimStatus(IntEnum):
@@ -84,14 +87,13 @@ _body_to_interface = numba.njit(cache=True)(model_body_to_interface)
 
 @numba.njit(cache=True)
 def rhs(
-    theta: float, u: float, v: float, r: float, delta: float, n: float, vp: np.ndarray, ep: np.ndarray
+    ct: float, st: float, u: float, v: float, r: float, delta: float, n: float, vp: np.ndarray, ep: np.ndarray
 ) -> tuple[float, float, float, float, float, float]:
     """Time derivatives (dx, dy, dtheta, du, dv, dr) of the LF state, interface frame.
 
-    ``delta``: achieved rudder angle (rad, positive turns to port); ``n``: achieved propeller rev/s.
+    ``ct``, ``st``: cos and sin of the yaw theta; ``delta``: achieved rudder angle (rad, positive turns to port);
+    ``n``: achieved propeller rev/s.
     """
-    ct = math.cos(theta)
-    st = math.sin(theta)
     # current in the body frame (interface: forward, port)
     ce = ep[EP_CUR_E]
     cn = ep[EP_CUR_N]
@@ -117,7 +119,10 @@ def rhs(
         Y += yw_s
         N += nw_s
     if ep[EP_DRIFT_S] > 0.0:
-        xd, yd = drift_loads(ep[EP_WAVE_DIR] - theta, ep[EP_DRIFT_S], vp[VP_RHO], vp[VP_L], vp[VP_B])
+        # wave direction relative to the bow, chi = mu - theta, from cos/sin of both
+        cchi = ep[EP_WAVE_COS] * ct + ep[EP_WAVE_SIN] * st
+        schi = ep[EP_WAVE_SIN] * ct - ep[EP_WAVE_COS] * st
+        xd, yd = drift_loads(cchi, schi, ep[EP_DRIFT_S], vp[VP_RHO], vp[VP_L], vp[VP_B])
         xd_s, yd_s, _ = _body_to_model(xd, yd, 0.0)
         X += xd_s
         Y += yd_s
@@ -129,6 +134,21 @@ def rhs(
     dx = u * ct - v * st
     dy = u * st + v * ct
     return dx, dy, r, du, dv, dr
+
+
+@numba.njit(cache=True)
+def _rotate(c0: float, s0: float, d: float) -> tuple[float, float]:
+    """(cos, sin) of theta0 + d from those of theta0: Taylor for |d| <= 0.05 rad (error < 2e-13), else exact.
+
+    Keeps the stage headings of RK4 off the transcendental critical path (|d| = |r| dt/2 is about 1e-3).
+    """
+    if abs(d) > 0.05:
+        sd, cd = sincos(d)
+    else:
+        d2 = d * d
+        cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 / 720.0))
+        sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 / 5040.0)))
+    return c0 * cd - s0 * sd, s0 * cd + c0 * sd
 
 
 @numba.njit(cache=True)
@@ -166,10 +186,14 @@ def advance(
     dm = 0.5 * (d0 + d1)
     nm = 0.5 * (n0 + n1)
     h = 0.5 * dt
-    k1x, k1y, k1t, k1u, k1v, k1r = rhs(th0, u0, v0, r0, d0, n0, vp, ep)
-    k2x, k2y, k2t, k2u, k2v, k2r = rhs(th0 + h * k1t, u0 + h * k1u, v0 + h * k1v, r0 + h * k1r, dm, nm, vp, ep)
-    k3x, k3y, k3t, k3u, k3v, k3r = rhs(th0 + h * k2t, u0 + h * k2u, v0 + h * k2v, r0 + h * k2r, dm, nm, vp, ep)
-    k4x, k4y, k4t, k4u, k4v, k4r = rhs(th0 + dt * k3t, u0 + dt * k3u, v0 + dt * k3v, r0 + dt * k3r, d1, n1, vp, ep)
+    s0, c0 = sincos(th0)
+    k1x, k1y, k1t, k1u, k1v, k1r = rhs(c0, s0, u0, v0, r0, d0, n0, vp, ep)
+    c2, s2 = _rotate(c0, s0, h * k1t)
+    k2x, k2y, k2t, k2u, k2v, k2r = rhs(c2, s2, u0 + h * k1u, v0 + h * k1v, r0 + h * k1r, dm, nm, vp, ep)
+    c3, s3 = _rotate(c0, s0, h * k2t)
+    k3x, k3y, k3t, k3u, k3v, k3r = rhs(c3, s3, u0 + h * k2u, v0 + h * k2v, r0 + h * k2r, dm, nm, vp, ep)
+    c4, s4 = _rotate(c0, s0, dt * k3t)
+    k4x, k4y, k4t, k4u, k4v, k4r = rhs(c4, s4, u0 + dt * k3u, v0 + dt * k3v, r0 + dt * k3r, d1, n1, vp, ep)
     s = dt / 6.0
     x1 = x0 + s * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
     y1 = y0 + s * (k1y + 2.0 * k2y + 2.0 * k3y + k4y)
@@ -214,8 +238,7 @@ def observe(state: np.ndarray, t: float, vp: np.ndarray, ep: np.ndarray, waves: 
         out[4] = v
         out[5] = r
         return
-    ct = math.cos(th)
-    st = math.sin(th)
+    st, ct = sincos(th)
     xdot = u * ct - v * st
     ydot = u * st + v * ct
     sx, sy, sp, vx, vy, vpsi = wf_motion(x, y, th, xdot, ydot, t, ep[EP_WAVE_DIR], vp[VP_L], waves)
@@ -253,7 +276,11 @@ def simulate(
 
 
 def pack_environment(environment: Environment, vessel: Vessel, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """The environment as (ep float64[NEP], waves float64[N, 4]) for ``vessel`` and ``seed``."""
+    """The environment as (ep float64[NEP], waves float64[N, NW + 2 N_TABLE]) for ``vessel`` and ``seed``.
+
+    ``waves`` rows are the harmonic components (omega, k, amplitude, phase) followed by their hull transfer
+    tables for this vessel's length (:func:`shipsim.environment.waves.hull_tables`).
+    """
     env = environment
     ep = np.zeros(NEP)
     c, w = env.current, env.wind
@@ -263,8 +290,11 @@ def pack_environment(environment: Environment, vessel: Vessel, seed: int) -> tup
     ep[EP_WIND_N] = w.speed * math.sin(w.direction)
     ep[EP_RHO_AIR] = w.air_density
     ep[EP_WAVE_DIR] = env.waves.direction
-    waves = np.ascontiguousarray(wave_components(env.waves, seed))
-    ep[EP_DRIFT_S] = drift_sum(waves, vessel.draft)
+    ep[EP_WAVE_COS] = math.cos(env.waves.direction)
+    ep[EP_WAVE_SIN] = math.sin(env.waves.direction)
+    comps = wave_components(env.waves, seed)
+    ep[EP_DRIFT_S] = drift_sum(comps, vessel.draft)
+    waves = np.ascontiguousarray(hull_tables(comps, vessel.L_pp))
     return ep, waves
 
 

@@ -31,6 +31,7 @@ import numpy as np
 
 from shipsim.conventions import G
 from shipsim.environment.config import Waves
+from shipsim.vessel.fastmath import sincos
 
 # columns of the wave component table
 W_OMEGA = 0
@@ -38,6 +39,9 @@ W_K = 1
 W_AMP = 2
 W_PHASE = 3
 NW = 4
+"""Columns of a component; columns NW.. hold the hull transfer tables (see :func:`hull_tables`)."""
+N_TABLE = 129
+"""Points of the hull transfer tables over cos(chi) in [-1, 1]."""
 
 
 def jonswap(omega: np.ndarray, hs: float, tp: float, gamma: float = 3.3) -> np.ndarray:
@@ -77,6 +81,36 @@ def wave_components(waves: Waves, seed: int) -> np.ndarray:
     return table
 
 
+def _hull_factors(k: np.ndarray, c: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray]:
+    """sinc(b) and a G(b) with a = k c, b = a L / 2 (the kinematic RAO factors), vectorised, exact forms."""
+    a = k * c
+    b = 0.5 * a * length
+    small = np.abs(b) < 0.05
+    bs = np.where(small, 1.0, b)
+    sinc = np.where(small, 1.0 - b * b / 6.0 + b**4 / 120.0, np.sin(bs) / bs)
+    g3 = np.where(small, 1.0 - b * b / 10.0 + b**4 / 280.0, 3.0 * (np.sin(bs) - bs * np.cos(bs)) / bs**3)
+    return sinc, a * g3
+
+
+def hull_tables(components: np.ndarray, length: float) -> np.ndarray:
+    """The component table extended with the hull transfer tables for a ship of length L (m).
+
+    Columns NW .. NW+N_TABLE-1: sinc(b) and NW+N_TABLE .. NW+2 N_TABLE-1: a G(b) (rad/m), on the grid
+    cos(chi) = -1 + 2 j / (N_TABLE - 1); :func:`wf_motion` interpolates them linearly (error below 3e-4 of
+    the component amplitude at the spectral peak), which saves a sine, a cosine and two divisions per component
+    per step.
+    """
+    n = components.shape[0]
+    out = np.zeros((n, NW + 2 * N_TABLE))
+    out[:, :NW] = components[:, :NW]
+    c = np.linspace(-1.0, 1.0, N_TABLE)
+    for i in range(n):
+        sinc, ag = _hull_factors(np.full(N_TABLE, components[i, W_K]), c, length)
+        out[i, NW:NW + N_TABLE] = sinc
+        out[i, NW + N_TABLE:] = ag
+    return out
+
+
 def drift_sum(components: np.ndarray, draft: float) -> float:
     """S = sum_k A_k^2 (1 - exp(-2 k_k d)), m^2: the mean-drift weight of a sea on a hull of draft d (m)."""
     if components.shape[0] == 0:
@@ -87,10 +121,11 @@ def drift_sum(components: np.ndarray, draft: float) -> float:
 
 
 @numba.njit(cache=True)
-def drift_loads(chi: float, s_drift: float, rho: float, length: float, beam: float) -> tuple[float, float]:
-    """Mean second-order drift (X forward, Y to port), N, for waves travelling at chi (rad, CCW from the bow)."""
-    c = math.cos(chi)
-    s = math.sin(chi)
+def drift_loads(c: float, s: float, s_drift: float, rho: float, length: float, beam: float) -> tuple[float, float]:
+    """Mean second-order drift (X forward, Y to port), N, for waves travelling at chi CCW from the bow.
+
+    ``c``, ``s``: cos(chi), sin(chi); ``s_drift``: :func:`drift_sum`, m^2.
+    """
     f = 0.5 * rho * G * s_drift
     return f * beam * c * abs(c), f * length * s * abs(s)
 
@@ -106,10 +141,8 @@ def wf_motion(
     displacements (m, m, rad) and their rates (m/s, m/s, rad/s).  No allocation.
     """
     chi = mu - theta
-    cchi = math.cos(chi)
-    schi = math.sin(chi)
-    cm = math.cos(mu)
-    sm = math.sin(mu)
+    schi, cchi = sincos(chi)
+    sm, cm = sincos(mu)
     s_w = x * cm + y * sm
     v_w = xdot * cm + ydot * sm
     sx = 0.0
@@ -118,30 +151,39 @@ def wf_motion(
     vx = 0.0
     vy = 0.0
     vpsi = 0.0
+    tabulated = waves.shape[1] >= NW + 2 * N_TABLE
+    fj = (cchi + 1.0) * 0.5 * (N_TABLE - 1)
+    j = min(max(int(fj), 0), N_TABLE - 2)
+    fr = fj - j
+    j0 = NW + j
+    j1 = NW + N_TABLE + j
     for i in range(waves.shape[0]):
         w = waves[i, W_OMEGA]
         k = waves[i, W_K]
         amp = waves[i, W_AMP]
         p = k * s_w - w * t + waves[i, W_PHASE]
         we = w - k * v_w
-        a = k * cchi
-        b = 0.5 * a * length
-        if abs(b) < 1e-3:
-            sinc = 1.0 - b * b / 6.0
-            g3 = 1.0 - b * b / 10.0
+        if tabulated:
+            sinc = waves[i, j0] + fr * (waves[i, j0 + 1] - waves[i, j0])
+            ag = waves[i, j1] + fr * (waves[i, j1 + 1] - waves[i, j1])
         else:
-            sb = math.sin(b)
-            cb = math.cos(b)
-            sinc = sb / b
-            g3 = 3.0 * (sb - b * cb) / (b * b * b)
-        spp = math.sin(p)
-        cpp = math.cos(p)
+            a = k * cchi
+            b = 0.5 * a * length
+            if abs(b) < 0.05:  # series: sinc = 1 - b^2/6 + b^4/120, G = 1 - b^2/10 + b^4/280
+                b2 = b * b
+                sinc = 1.0 - b2 * (1.0 / 6.0 - b2 / 120.0)
+                ag = a * (1.0 - b2 * (0.1 - b2 / 280.0))
+            else:
+                sb, cb = sincos(b)
+                sinc = sb / b
+                ag = a * 3.0 * (sb - b * cb) / (b * b * b)
+        spp, cpp = sincos(p)
         h = amp * sinc
         sx -= h * cchi * spp
         sy -= h * schi * spp
         vx += h * cchi * we * cpp
         vy += h * schi * we * cpp
-        hy = amp * schi * a * g3
+        hy = amp * schi * ag
         sp -= hy * cpp
         vpsi -= hy * we * spp
     return sx, sy, sp, vx, vy, vpsi

@@ -41,16 +41,19 @@ def wind_loads(ua: float, va: float, rho_air: float, vp: np.ndarray) -> tuple[fl
     if v2 <= 0.0:
         return 0.0, 0.0, 0.0
     gamma = math.atan2(-va, -ua)  # direction the wind comes from, CCW from the bow (port positive)
+    vabs = math.sqrt(v2)
+    cg = -ua / vabs
+    sg = -va / vabs
     ag = abs(gamma)
     a_l = vp[VP_AL]
-    cdl_af = vp[VP_CDL_BOW] if ag < 0.5 * math.pi else vp[VP_CDL_STERN]
+    cdl_af = vp[VP_CDL_BOW] if cg > 0.0 else vp[VP_CDL_STERN]
     cdl = cdl_af * vp[VP_AF] / a_l
     cdt = vp[VP_CDT]
-    s2g = math.sin(2.0 * gamma)
+    s2g = 2.0 * sg * cg
     den = 1.0 - 0.5 * vp[VP_WDELTA] * (1.0 - cdl / cdt) * s2g * s2g
     q = 0.5 * rho_air * v2
-    cx = -cdl * math.cos(gamma) / den
-    cy = -cdt * math.sin(gamma) / den  # wind from port (gamma > 0) pushes to starboard
+    cx = -cdl * cg / den
+    cy = -cdt * sg / den  # wind from port (gamma > 0) pushes to starboard
     x = q * cx * a_l
     y = q * cy * a_l
     n = y * (vp[VP_SL] - 0.18 * (ag - 0.5 * math.pi) * vp[VP_L])

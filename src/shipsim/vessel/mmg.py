@@ -22,6 +22,7 @@ import numba
 import numpy as np
 
 from shipsim.vessel.config import Vessel
+from shipsim.vessel.fastmath import sincos
 
 # ---- indices into the packed vessel vector vp ----
 VP_L = 0
@@ -130,18 +131,14 @@ def pack_vessel(vessel: Vessel) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def propeller_thrust(u: float, v_m: float, r: float, n: float, vp: np.ndarray) -> tuple[float, float, float]:
-    """Propeller: (X_P net surge force N, K_T, u_P inflow m/s) at relative velocities (model frame) and n rev/s.
+def propeller_thrust(u: float, beta: float, r_dash: float, n: float, vp: np.ndarray) -> tuple[float, float, float]:
+    """Propeller: (X_P net surge force N, K_T, u_P inflow m/s) at surge u, drift angle beta, r' and n rev/s.
 
     Ahead (n > 0): X_P = (1-t_P) rho n^2 D^4 K_T(J), J = u_P/(n D), u_P = (1-w_P) u, with the wake fraction in
-    manoeuvring after YY15 eq. 16 (or Hirano's exp(-4 beta_P^2) when selected).  Astern (n < 0): a constant
-    second-quadrant coefficient, X_P = -astern_kt rho n^2 D^4, no thrust deduction (documented approximation).
+    manoeuvring after YY15 eq. 16, 1-w_P = (1-w_P0)[1 + (1-exp(-C1|beta_P|))(C2-1)], beta_P = beta - x'_P r'
+    (or Hirano's w_P = w_P0 exp(-4 beta_P^2) when selected).  Astern (n <= 0): a constant second-quadrant
+    coefficient, X_P = -astern_kt rho n^2 D^4, without thrust deduction (documented approximation).
     """
-    L = vp[VP_L]
-    U = math.sqrt(u * u + v_m * v_m)
-    Us = max(U, U_MIN)
-    beta = math.atan2(-v_m, u) if U > 0.0 else 0.0
-    r_dash = r * L / Us
     beta_p = beta - vp[VP_XP] * r_dash
     wp0 = vp[VP_WP0]
     if vp[VP_WAKE_MODEL] == 0.0:
@@ -151,14 +148,15 @@ def propeller_thrust(u: float, v_m: float, r: float, n: float, vp: np.ndarray) -
         one_minus_w = 1.0 - wp0 * math.exp(-4.0 * beta_p * beta_p)
     u_p = one_minus_w * u
     D = vp[VP_DP]
+    D2 = D * D
     rho = vp[VP_RHO]
     if n > 0.0:
         J = u_p / (n * D)
         kt = vp[VP_K0] + vp[VP_K1] * J + vp[VP_K2] * J * J
-        x_p = (1.0 - vp[VP_TP]) * rho * n * n * D**4 * kt
+        x_p = (1.0 - vp[VP_TP]) * rho * n * n * D2 * D2 * kt
     else:
         kt = 0.0
-        x_p = -vp[VP_KT_ASTERN] * rho * n * n * D**4
+        x_p = -vp[VP_KT_ASTERN] * rho * n * n * D2 * D2
     return x_p, kt, u_p
 
 
@@ -190,26 +188,27 @@ def mmg_forces(u: float, v_m: float, r: float, delta: float, n: float, vp: np.nd
         x_h *= f
         y_h *= f
         n_h *= f
+    beta = math.atan2(-v_m, u) if U > 0.0 else 0.0  # drift angle at midship
     # propeller (YY15 eq. 13-16)
-    x_p, kt, u_p = propeller_thrust(u, v_m, r, n, vp)
+    x_p, kt, u_p = propeller_thrust(u, beta, rd, n, vp)
     # rudder (YY15 eq. 17-20); the slipstream term in a form without the J -> 0 singularity:
     # u_P sqrt(1 + 8 K_T / (pi J^2)) = sqrt(u_P^2 + 8 K_T n^2 D^2 / pi)
     D = vp[VP_DP]
     eta = vp[VP_ETA]
     if n > 0.0 and u_p >= 0.0:
-        jet = math.sqrt(u_p * u_p + 8.0 * max(kt, 0.0) * n * n * D * D / math.pi)
+        jet = math.sqrt(u_p * u_p + (8.0 / math.pi) * max(kt, 0.0) * n * n * D * D)
         us = u_p + vp[VP_KAPPA] * (jet - u_p)
         u_r = vp[VP_EPS] * math.sqrt(eta * us * us + (1.0 - eta) * u_p * u_p)
     else:
         u_r = vp[VP_EPS] * u_p
-    beta = math.atan2(-v_m, u) if U > 0.0 else 0.0
     beta_r = beta - vp[VP_LR] * rd
     gamma_r = vp[VP_GRM] if beta_r < 0.0 else vp[VP_GRP]
     v_r = U * gamma_r * beta_r
-    alpha_r = delta - math.atan2(v_r, u_r)
-    f_n = 0.5 * rho * vp[VP_AR] * vp[VP_FALPHA] * (u_r * u_r + v_r * v_r) * math.sin(alpha_r)
-    sd = math.sin(delta)
-    cd = math.cos(delta)
+    # F_N = 0.5 rho A_R f_a U_R^2 sin(alpha_R), alpha_R = delta - atan2(v_R, u_R), written without atan2:
+    # U_R^2 sin(alpha_R) = U_R (u_R sin(delta) - v_R cos(delta))
+    sd, cd = sincos(delta)
+    u_rr = math.sqrt(u_r * u_r + v_r * v_r)
+    f_n = 0.5 * rho * vp[VP_AR] * vp[VP_FALPHA] * u_rr * (u_r * sd - v_r * cd)
     x_r = -(1.0 - vp[VP_TR]) * f_n * sd
     y_r = -(1.0 + vp[VP_AH]) * f_n * cd
     n_r = -(vp[VP_XR] + vp[VP_AH] * vp[VP_XH]) * f_n * cd

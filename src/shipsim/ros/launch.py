@@ -1,0 +1,306 @@
+"""``shipsim launch``: the monograph's path_following.launch.py plus its backend, without ROS.
+
+Starts every node as its own process on a DDS domain, initialises them through their services in the backend's
+order (E.1 ``/start``: init_setpoints -> init_surge_control -> init_yaw_control -> init_simul), records every
+topic, runs to the end (guidance finished, time limit, Ctrl-C or a dead node), stops every process it started
+and returns a :class:`~shipsim.results.RunResult` built from what crossed the wire.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from shipsim.errors import ShipsimError
+from shipsim.ros import convert
+from shipsim.ros.dds import Node
+from shipsim.ros.nodes import NODE_NAMES
+from shipsim.scenario import Scenario
+
+DATA_TOPICS = ("/state", "/simulated_state", "/filtered_state", "/desired_yaw_angle", "/desired_surge_velocity",
+               "/propeller_thrust", "/rudder_angle", "/propeller_rotation")
+
+
+class NodeDiedError(ShipsimError, RuntimeError):
+    """A node process exited during the run; the message names it and the cause."""
+
+
+class LaunchTimeoutError(ShipsimError, TimeoutError):
+    """The graph did not start or stopped making progress."""
+
+
+@dataclass
+class NodeProcess:
+    """One started node: its name, process and log file."""
+
+    name: str
+    proc: subprocess.Popen[bytes]
+    log_path: Path
+
+    def cause(self) -> str:
+        """Why it exited: exit code or signal, and the last log lines."""
+        rc = self.proc.returncode
+        if rc is None:
+            return "still running"
+        how = f"killed by signal {signal.Signals(-rc).name}" if rc < 0 else f"exited with code {rc}"
+        try:
+            tail = self.log_path.read_text(errors="replace").strip().splitlines()[-3:]
+        except OSError:
+            tail = []
+        return how + (f"; last log lines: {' | '.join(tail)}" if tail else "")
+
+
+@dataclass
+class Recorder:
+    """Collects the per-step messages of each topic, in arrival order (one per step in lockstep)."""
+
+    rows: dict[str, list[tuple[float, ...]]] = field(default_factory=lambda: {t: [] for t in DATA_TOPICS})
+
+    def add(self, topic: str, msg: Any) -> None:
+        """Store one message's values."""
+        if topic.endswith("state"):
+            self.rows[topic].append(convert.state_tuple(msg))
+        elif topic.startswith("/desired"):
+            self.rows[topic].append((msg.desired_value, msg.distance_waypoints, float(msg.current_waypoint)))
+        else:
+            self.rows[topic].append((msg.data,))
+
+    @property
+    def steps(self) -> int:
+        """Complete steps: every topic has a message."""
+        return min(len(v) for v in self.rows.values())
+
+
+def _stop(procs: list[NodeProcess], shutdown: Callable[[], None] | None, grace_s: float = 3.0) -> None:
+    """Ask every node to stop (``/shutdown``), then SIGTERM, then SIGKILL."""
+    if shutdown is not None:
+        with contextlib.suppress(Exception):  # best effort, processes are terminated below anyway
+            shutdown()
+    deadline = time.monotonic() + grace_s
+    for p in procs:
+        while p.proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+    for p in procs:
+        if p.proc.poll() is None:
+            p.proc.terminate()
+    deadline = time.monotonic() + 2.0
+    for p in procs:
+        try:
+            p.proc.wait(timeout=max(deadline - time.monotonic(), 0.05))
+        except subprocess.TimeoutExpired:
+            p.proc.kill()
+            p.proc.wait()
+
+
+def _request(cls: Any, sc: Scenario) -> dict[str, Any]:
+    """The InitValues request fields for the scenario (waypoints without the start point)."""
+    from shipsim.ros import rostypes
+
+    ini = sc.initial
+    wp_cls = rostypes.msg_type("path_following_interfaces/msg/Waypoints")
+    xy_cls = rostypes.msg_type("path_following_interfaces/msg/PositionsXY")
+    waypoints = wp_cls(position=xy_cls(x=[w.x for w in sc.waypoints], y=[w.y for w in sc.waypoints]),
+                       velocity=[w.speed for w in sc.waypoints])
+    return {"initial_state": convert.state_msg(ini.x, ini.y, ini.theta, ini.u, ini.v, ini.r, 0.0),
+            "waypoints": waypoints, "surge": 0.0, "yaw": 0.0}
+
+
+def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.PathLike[str] | None = None,
+           storage: str = "mcap", distro: str = "jazzy", topics: list[str] | None = None, pace: float = 0.0,
+           domain_id: int | None = None, log_dir: str | os.PathLike[str] | None = None,
+           start_timeout_s: float = 90.0, stall_timeout_s: float = 20.0,
+           on_started: Callable[[list[NodeProcess]], None] | None = None) -> Any:
+    """Run ``scenario`` through the node graph and return its RunResult.
+
+    ``pace`` 0 is lockstep (deterministic, float64 twins); > 0 is real time x ``pace``.  ``record`` writes a
+    rosbag2 bag of ``topics`` (default all of the graph's topics).  Raises :class:`NodeDiedError` when a node
+    exits mid-run (after stopping the others and closing the bag).
+    """
+    from shipsim.record.bag import BagWriter
+
+    seed = scenario.seed if seed is None else int(seed)
+    lockstep = pace <= 0.0
+    env = dict(os.environ)
+    if domain_id is not None:
+        env["ROS_DOMAIN_ID"] = str(domain_id)
+    tmp = tempfile.TemporaryDirectory(prefix="shipsim_launch_")
+    logs = Path(log_dir) if log_dir else Path(tmp.name)
+    logs.mkdir(parents=True, exist_ok=True)
+    sc_file = Path(tmp.name) / "scenario.json"
+    sc_file.write_text(scenario.model_dump_json())
+    procs: list[NodeProcess] = []
+    node: Node | None = None
+    bag: BagWriter | None = None
+    shutdown_pub: Any = None
+    try:
+        for name in NODE_NAMES:
+            cmd = [sys.executable, "-m", "shipsim.ros", name, "--scenario-json", str(sc_file), "--seed", str(seed)]
+            if lockstep:
+                cmd.append("--precise")
+            elif name == "simulator":
+                cmd += ["--pace", str(pace)]
+            log_path = logs / f"{name}.log"
+            with log_path.open("wb") as fh:
+                proc = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, env=env,
+                                        start_new_session=True)
+            procs.append(NodeProcess(name, proc, log_path))
+        if on_started is not None:
+            on_started(procs)
+        if domain_id is not None:
+            os.environ["ROS_DOMAIN_ID"] = str(domain_id)
+        node = Node("launch_node")
+        rec = Recorder()
+        finished = {"flag": False}
+        for t in DATA_TOPICS:
+            node.subscription(t, convert.TOPIC_TYPES[t], (lambda tt: lambda m: rec.add(tt, m))(t), precise=lockstep)
+        node.subscription("/shutdown", convert.BOOL, lambda m: finished.__setitem__("flag", True))
+        shutdown_pub = node.publisher("/shutdown", convert.BOOL)
+        end_pub = node.publisher("/end", convert.BOOL)
+        waypoints_pub = node.publisher("/waypoints", convert.WAYPOINTS)
+        if record is not None:
+            chosen = [t if t.startswith("/") else "/" + t for t in (topics or list(DATA_TOPICS))]
+            bag = BagWriter(record, storage=storage, distro=distro)
+            bag.open()
+            last_t = {"ns": 0}
+            for t in chosen:
+                bag.add_topic(t, convert.TOPIC_TYPES[t])
+
+                def _rec(m: Any, tt: str = t) -> None:
+                    if tt == "/state":
+                        last_t["ns"] = round(m.time * 1e9)
+                    assert bag is not None
+                    bag.write(tt, last_t["ns"], m.serialize())
+                node.subscription(t, convert.TOPIC_TYPES[t], _rec)
+        clients = {s: node.client(s, convert.INIT_VALUES) for s in
+                   ("/init_setpoints", "/init_surge_control", "/init_yaw_control", "/init_simul")}
+        node.publish_graph()
+
+        def check_alive() -> None:
+            for p in procs:
+                if p.proc.poll() is not None:
+                    raise NodeDiedError(f"node {p.name} (pid {p.proc.pid}) {p.cause()}")
+
+        deadline = time.monotonic() + start_timeout_s
+        for name, c in clients.items():
+            while not c.wait_for_service(0.2):
+                check_alive()
+                if time.monotonic() > deadline:
+                    raise LaunchTimeoutError(f"service {name} not available after {start_timeout_s} s")
+        # the ROS-side subscriptions of every node must be matched before the first state goes out
+        _wait_matched(node, procs, check_alive, deadline)
+        req = _request(None, scenario)
+        waypoints_pub.write(req["waypoints"])
+        sp = clients["/init_setpoints"].call(**req)
+        req["surge"] = sp.surge
+        sc_resp = clients["/init_surge_control"].call(**req)
+        req["yaw"] = sp.yaw
+        yc_resp = clients["/init_yaw_control"].call(**req)
+        req["surge"], req["yaw"] = sc_resp.surge, yc_resp.yaw
+        t_start = time.monotonic()
+        clients["/init_simul"].call(**req)
+        dt = scenario.dt
+        max_steps = math.floor(scenario.time_limit_s / dt + 1e-9)
+        status = "running"
+        last_progress, last_len = time.monotonic(), 0
+        try:
+            while True:
+                node.spin_once(0.05)
+                n_state = len(rec.rows["/state"])
+                if n_state != last_len:
+                    last_len, last_progress = n_state, time.monotonic()
+                if finished["flag"]:
+                    status = "finished"
+                    break
+                if n_state > max_steps:
+                    status = "time_limit"
+                    end_pub.write(convert.bool_msg(True))
+                    break
+                check_alive()
+                if time.monotonic() - last_progress > stall_timeout_s:
+                    raise LaunchTimeoutError(f"no new state for {stall_timeout_s} s (last at step {n_state})")
+        except KeyboardInterrupt:
+            status = "stopped"
+        # collect what is still in flight for the last step
+        settle = time.monotonic() + 0.3
+        while time.monotonic() < settle:
+            node.spin_once(0.02)
+        wall = time.monotonic() - t_start
+        return _result(scenario, seed, rec, status, wall, lockstep)
+    finally:
+        _stop(procs, (lambda: shutdown_pub.write(convert.bool_msg(True))) if shutdown_pub is not None else None)
+        if bag is not None:
+            if node is not None:
+                end = time.monotonic() + 0.1
+                while time.monotonic() < end:
+                    node.spin_once(0.02)
+            bag.close()
+        if node is not None:
+            node.close()
+        tmp.cleanup()
+
+
+def _wait_matched(node: Node, procs: list[NodeProcess], check_alive: Callable[[], None], deadline: float) -> None:
+    """Wait until our data subscriptions see a publisher on every topic (the graph is wired)."""
+    readers = [r for name, r in node.reader_topics if name.startswith("rt/") and "shutdown" not in name]
+    while time.monotonic() < deadline:
+        if all(r.get_matched_publications() for r in readers):
+            time.sleep(0.2)  # node-to-node matches settle too
+            return
+        check_alive()
+        time.sleep(0.05)
+    raise LaunchTimeoutError("the node graph did not wire up in time")
+
+
+def _result(sc: Scenario, seed: int, rec: Recorder, status: str, wall_s: float, lockstep: bool) -> Any:
+    """A RunResult from the recorded messages (metrics as the in-process loop computes them)."""
+    from shipsim import metrics
+    from shipsim.results import TIMESERIES_COLUMNS, RunResult, RunStatus
+    from shipsim.vessel import load_vessel
+
+    r = rec.rows
+    n = len(r["/state"])
+    cols: dict[str, np.ndarray] = {c: np.full(n, np.nan) for c in TIMESERIES_COLUMNS}
+
+    def fill(topic: str, names: tuple[str, ...], idx: tuple[int, ...]) -> None:
+        if not r[topic]:
+            return
+        arr = np.asarray(r[topic], dtype=np.float64)
+        k = min(len(arr), n)
+        for name, j in zip(names, idx, strict=True):
+            cols[name][:k] = arr[:k, j]
+
+    fill("/state", ("x", "y", "theta", "u", "v", "r", "time"), (0, 1, 2, 3, 4, 5, 6))
+    fill("/simulated_state", ("x_s", "y_s", "theta_s", "u_s", "v_s", "r_s"), (0, 1, 2, 3, 4, 5))
+    fill("/filtered_state", ("x_f", "y_f", "theta_f", "u_f", "v_f", "r_f"), (0, 1, 2, 3, 4, 5))
+    fill("/desired_yaw_angle", ("theta_d", "waypoint"), (0, 2))
+    fill("/desired_surge_velocity", ("u_d",), (0,))
+    fill("/propeller_thrust", ("thrust_cmd",), (0,))
+    fill("/rudder_angle", ("rudder_cmd",), (0,))
+    fill("/propeller_rotation", ("propeller_cmd",), (0,))
+    vessel = load_vessel(sc.vessel)
+    meter = metrics.PathErrorMeter(sc.waypoint_array(), metrics.centreline_points(vessel.L_pp))
+    m = int(np.sum(np.isfinite(cols["waypoint"])))
+    for i in range(m):
+        cols["cte"][i], cols["we"][i] = meter.step(cols["x"][i], cols["y"][i], cols["theta"][i], cols["waypoint"][i])
+    ts = pd.DataFrame(cols)
+    last = max(m - 1, 0)
+    ate = metrics.along_track_error(cols["x"][last], cols["y"][last], sc.waypoint_array()) if n else math.nan
+    mets = metrics.summarize(cols["cte"][:m], cols["we"][:m], ate=ate, R_w_final=sc.R_w_final, beam=vessel.beam,
+                             finish_time_s=float(cols["time"][last]) if status == "finished" and n else None)
+    sim_time = float(cols["time"][n - 1]) if n else 0.0
+    extra = {"wall_s": wall_s, "steps": n, "realtime_factor": sim_time / wall_s if wall_s > 0 else math.nan,
+             "mode": "lockstep" if lockstep else "paced"}
+    return RunResult(scenario=sc, seed=seed, status=RunStatus(status), metrics=mets, timeseries=ts, extra=extra)

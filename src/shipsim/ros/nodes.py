@@ -1,0 +1,441 @@
+"""The monograph's nodes (appendices D.1 and E), each a thin shell around one block of the earlier issues.
+
+Every node subscribes ``/shutdown`` (stops the process) and speaks the topics and services of appendix E.  A node
+steps when it has one message of each input for the step (lockstep), so the graph runs the in-process loop's
+order: simulator observe -> gps_imu_simul -> wave_filter -> los_guidance -> yaw_controller -> surge_controller
+-> control_allocation -> simulator advance.
+
+Wire precision: the ROS topics carry the monograph's float32 fields.  With ``precise=True`` (what
+``shipsim launch`` uses in lockstep mode) the nodes exchange the float64 twins of the same messages under
+``/_lockstep/`` (hidden topics) and mirror every message on the float32 ROS topic for ROS 2 tools and bags, so
+the graph computes in float64 exactly as ``shipsim run`` does.  Values taken from a service request that equal the
+scenario's value at float32 precision are replaced by the scenario's float64 value (the "snap" rule).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections import deque
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from shipsim.errors import ShipsimError
+from shipsim.ros import convert
+from shipsim.ros.blocks import Blocks, build_blocks
+from shipsim.ros.dds import Node
+from shipsim.scenario import Scenario
+from shipsim.state import ShipState
+
+NODE_NAMES = ("simulator", "gps_imu_simul", "wave_filter", "los_guidance", "yaw_controller", "surge_controller",
+              "control_allocation")
+"""``shipsim node NAME``: the nodes of the graph."""
+
+
+def log(node: str, text: str) -> None:
+    """One log line on stderr, ROS-style (``[INFO] [node]: text``)."""
+    sys.stderr.write(f"[INFO] [{node}]: {text}\n")
+    sys.stderr.flush()
+
+
+def snap(received: float, reference: float) -> float:
+    """``reference`` (float64) when ``received`` equals it at float32 precision, else ``received``."""
+    return float(reference) if np.float32(reference) == np.float32(received) else float(received)
+
+
+class Gate:
+    """Lockstep input gate: queues each input topic and calls ``ready(values)`` with one message of each."""
+
+    def __init__(self, topics: tuple[str, ...], ready: Callable[[dict[str, Any]], None]) -> None:
+        self.queues: dict[str, deque[Any]] = {t: deque() for t in topics}
+        self.ready = ready
+
+    def put(self, topic: str, msg: Any) -> None:
+        """Queue one message; fire when every input has one."""
+        self.queues[topic].append(msg)
+        while all(self.queues.values()):
+            self.ready({t: q.popleft() for t, q in self.queues.items()})
+
+    def clear(self) -> None:
+        """Drop what is queued (a new run starts)."""
+        for q in self.queues.values():
+            q.clear()
+
+
+class GraphNode:
+    """Base of the graph's nodes: one DDS participant, the ``/shutdown`` subscription, dual-precision topics."""
+
+    ros_name = "node"
+
+    def __init__(self, scenario: Scenario, seed: int | None = None, precise: bool = False,
+                 blocks: Blocks | None = None) -> None:
+        self.scenario = scenario
+        self.precise = precise
+        self.blocks = blocks or build_blocks(scenario, seed)
+        self.node = Node(self.ros_name)
+        self.running = True
+        self._writers: dict[str, list[tuple[Any, bool]]] = {}
+        self.node.subscription("/shutdown", convert.BOOL, self._on_shutdown)
+        self.warm()
+
+    def warm(self) -> None:
+        """Run the block once on dummy inputs and reset it, so compiled kernels load before the run starts."""
+        b = self.blocks
+        one = np.array([1.0, 1.0, 1.0, 1.0, 0.0, 0.0])
+        if isinstance(self, SimulatorNode):
+            b.simulator.step(0.0, 1.0)
+            b.simulator.reset()
+        elif isinstance(self, GpsImuNode):
+            b.sensor.step(one)
+            b.sensor.reset()
+        elif isinstance(self, WaveFilterNode):
+            b.filter.step(one)
+            b.filter.reset()
+        elif isinstance(self, LosGuidanceNode):
+            b.guidance.step(1.0, 1.0, 1.0, 1.0, 0.0)
+            b.guidance.reset()
+        elif isinstance(self, YawControllerNode):
+            b.yaw.step(1.0, 0.0, 1.0)
+            b.yaw.reset()
+        elif isinstance(self, SurgeControllerNode):
+            b.surge.step(1.0, 0.0, 1.0, 2.0, 1, 700.0, 0.5)
+            b.surge.reset()
+        elif isinstance(self, ControlAllocationNode):
+            b.allocation.step(1e5, 1.0)
+            b.allocation.reset()
+
+    def _on_shutdown(self, _msg: Any) -> None:
+        log(self.ros_name, "shutdown requested")
+        self.running = False
+
+    def advertise(self, topic: str) -> None:
+        """Create the writer(s) of ``topic``: the float64 twin and the ROS mirror when precise, else ROS only."""
+        msgtype = convert.TOPIC_TYPES[topic]
+        ws = [(self.node.publisher(topic, msgtype), False)]
+        if self.precise:
+            ws.insert(0, (self.node.publisher(topic, msgtype, precise=True), True))
+        self._writers[topic] = ws
+
+    def send(self, topic: str, make: Callable[[bool], Any]) -> None:
+        """Publish ``make(precise)`` on every writer of ``topic``."""
+        for w, p in self._writers[topic]:
+            w.write(make(p))
+
+    def listen(self, topic: str, callback: Callable[[Any], None]) -> None:
+        """Subscribe ``topic`` (its float64 twin when precise)."""
+        self.node.subscription(topic, convert.TOPIC_TYPES[topic], callback, precise=self.precise)
+
+    def after_spin(self) -> None:
+        """Hook run after each spin (the simulator publishes from here)."""
+
+    def spin(self) -> None:
+        """Serve until ``/shutdown`` (or Ctrl-C)."""
+        self.node.publish_graph()
+        twins = " (float64 lockstep twins)" if self.precise else ""
+        log(self.ros_name, f"ready on domain {self.node.domain_id}{twins}")
+        try:
+            while self.running:
+                self.node.spin_once(0.1)
+                self.after_spin()
+        except KeyboardInterrupt:
+            log(self.ros_name, "stopped with user interrupt")
+        finally:
+            self.node.close()
+
+
+def _state6(m: Any) -> np.ndarray:
+    p, v = m.position, m.velocity
+    return np.array([p.x, p.y, p.theta, v.u, v.v, v.r], dtype=np.float64)
+
+
+def _state_maker(vals: np.ndarray | tuple[float, ...], t: float) -> Callable[[bool], Any]:
+    return lambda p: convert.state_msg(vals[0], vals[1], vals[2], vals[3], vals[4], vals[5], t, precise=p)
+
+
+class SimulatorNode(GraphNode):
+    """pydyna_simple (D.1): ``init_simul``; steps when it has both commands; publishes ``state``.
+
+    ``pace`` > 0 steps on the wall clock instead (every ``dt / pace`` s with the latest commands).
+    """
+
+    ros_name = "pydyna_simple_node"
+
+    def __init__(self, scenario: Scenario, seed: int | None = None, precise: bool = False,
+                 blocks: Blocks | None = None, pace: float = 0.0) -> None:
+        super().__init__(scenario, seed, precise, blocks)
+        self.sim = self.blocks.simulator
+        self.pace = pace
+        self.active = False
+        self.publish_pending = False
+        self.rudder = 0.0
+        self.propeller = 0.0
+        self.num_simul = 0
+        self.next_tick = 0.0
+        self.gate = Gate(("/rudder_angle", "/propeller_rotation"), self._on_commands)
+        self.advertise("/state")
+        self.listen("/rudder_angle", lambda m: self._command("/rudder_angle", m))
+        self.listen("/propeller_rotation", lambda m: self._command("/propeller_rotation", m))
+        self.node.subscription("/end", convert.BOOL, self._on_end)
+        self.node.service("/init_simul", convert.INIT_VALUES, self._init_simul)
+
+    def _init_simul(self, req: Any, resp: Any) -> None:
+        ini = self.scenario.initial
+        p, v = req.initial_state.position, req.initial_state.velocity
+        state = ShipState(x=snap(p.x, ini.x), y=snap(p.y, ini.y), theta=snap(p.theta, ini.theta),
+                          u=snap(v.u, ini.u), v=snap(v.v, ini.v), r=snap(v.r, ini.r))
+        self.sim.reset(state)
+        self.rudder, self.propeller = float(req.yaw), float(req.surge)
+        self.gate.clear()
+        self.num_simul += 1
+        self.active = True
+        self.publish_pending = True
+        self.next_tick = time.monotonic()
+        resp.surge, resp.yaw = req.surge, req.yaw
+        log(self.ros_name, f"initializing simulation {self.num_simul}: x={state.x} y={state.y} theta={state.theta} "
+                           f"u={state.u}")
+
+    def _on_end(self, _msg: Any) -> None:
+        log(self.ros_name, "user requested simulation to end")
+        self.active = False
+        self.gate.clear()
+
+    def _command(self, topic: str, msg: Any) -> None:
+        value = float(msg.data)
+        if not math.isfinite(value):
+            last = self.rudder if topic == "/rudder_angle" else self.propeller
+            log(self.ros_name, f"rejected non-finite {topic.lstrip('/')} command {value!r}; keeping the last valid "
+                               f"command {last!r}")
+            value = last
+        if topic == "/rudder_angle":
+            self.rudder = value
+        else:
+            self.propeller = value
+        if self.active and self.pace <= 0.0:
+            self.gate.put(topic, value)
+
+    def _on_commands(self, _values: dict[str, Any]) -> None:
+        self._advance()
+
+    def _advance(self) -> None:
+        try:
+            s = self.sim.step(self.rudder, self.propeller)
+        except ShipsimError as exc:
+            log(self.ros_name, f"simulation stopped: {exc}")
+            self.active = False
+            return
+        self.send("/state", _state_maker((s.x, s.y, s.theta, s.u, s.v, s.r), s.time))
+
+    def after_spin(self) -> None:
+        if self.publish_pending:
+            self.publish_pending = False
+            s = self.sim.state
+            self.send("/state", _state_maker((s.x, s.y, s.theta, s.u, s.v, s.r), s.time))
+        if self.active and self.pace > 0.0:
+            now = time.monotonic()
+            if now >= self.next_tick + self.sim.dt / self.pace:
+                self.next_tick += self.sim.dt / self.pace
+                self._advance()
+
+    def spin(self) -> None:
+        """Serve; in paced mode spin in short slices so the ticks stay on time."""
+        if self.pace > 0.0:
+            self.node.publish_graph()
+            try:
+                while self.running:
+                    self.node.spin_once(min(0.01, self.sim.dt / self.pace / 4))
+                    self.after_spin()
+            finally:
+                self.node.close()
+        else:
+            super().spin()
+
+
+class GpsImuNode(GraphNode):
+    """gps_imu_simul (E.3): ``state`` -> ``simulated_state`` (GPS/IMU noise from the scenario's seed)."""
+
+    ros_name = "gps_imu_simulator_node"
+
+    def __init__(self, *a: Any, **kw: Any) -> None:
+        super().__init__(*a, **kw)
+        self.advertise("/simulated_state")
+        self.listen("/state", self._on_state)
+
+    def _on_state(self, m: Any) -> None:
+        if m.time == 0.0:
+            self.blocks.sensor.reset()
+        z = self.blocks.sensor.step(_state6(m))
+        self.send("/simulated_state", _state_maker(z, m.time))
+
+
+class WaveFilterNode(GraphNode):
+    """wave_filter (E.7): ``simulated_state`` -> ``filtered_state`` (notch + low-pass, streaming)."""
+
+    ros_name = "wave_filter_node"
+
+    def __init__(self, *a: Any, **kw: Any) -> None:
+        super().__init__(*a, **kw)
+        self.advertise("/filtered_state")
+        self.listen("/simulated_state", self._on_state)
+
+    def _on_state(self, m: Any) -> None:
+        if m.time == 0.0:
+            self.blocks.filter.reset()
+        f = self.blocks.filter.step(_state6(m))
+        self.send("/filtered_state", _state_maker(f, m.time))
+
+
+def _waypoints_from(req: Any, scenario: Scenario) -> np.ndarray:
+    """The waypoint table (start point first) from an InitValues request, snapped to the scenario's values."""
+    ref = np.array(scenario.waypoint_array(), dtype=np.float64)
+    w = req.waypoints
+    rows = [(req.initial_state.position.x, req.initial_state.position.y, req.initial_state.velocity.u)]
+    rows += list(zip(w.position.x, w.position.y, w.velocity, strict=False))
+    out = np.array(rows, dtype=np.float64)
+    if out.shape == ref.shape:
+        for i in range(out.shape[0]):
+            for j in range(3):
+                out[i, j] = snap(out[i, j], ref[i, j])
+    return out
+
+
+class LosGuidanceNode(GraphNode):
+    """los_guidance (E.4): ``init_setpoints``; ``filtered_state`` -> ``desired_yaw_angle``,
+    ``desired_surge_velocity`` (Control); publishes ``shutdown`` when finished (``on_finish="end"``: ``end``)."""
+
+    ros_name = "los_guidance_node"
+
+    def __init__(self, *a: Any, on_finish: str = "shutdown", **kw: Any) -> None:
+        super().__init__(*a, **kw)
+        self.on_finish = on_finish
+        self.initialised = False
+        self.done = False
+        self.advertise("/desired_yaw_angle")
+        self.advertise("/desired_surge_velocity")
+        self._finish_pub = self.node.publisher("/" + on_finish, convert.BOOL)
+        self.listen("/filtered_state", self._on_state)
+        self.node.service("/init_setpoints", convert.INIT_VALUES, self._init)
+
+    def _init(self, req: Any, resp: Any) -> None:
+        g = self.blocks.guidance
+        g.reset(_waypoints_from(req, self.scenario))
+        saved = g.state_array.copy()
+        p, v = req.initial_state.position, req.initial_state.velocity
+        ini = self.scenario.initial
+        out = g.step(snap(p.x, ini.x), snap(p.y, ini.y), snap(p.theta, ini.theta), snap(v.u, ini.u),
+                     snap(v.v, ini.v))
+        g.state_array[:] = saved  # answering the service must not advance the waypoint manager
+        resp.surge, resp.yaw = out.u_d, out.theta_d
+        self.initialised = True
+        self.done = False
+        log(self.ros_name, f"initial waypoint + {g.waypoints.shape[0] - 1} waypoints")
+
+    def _on_state(self, m: Any) -> None:
+        if not self.initialised:
+            log(self.ros_name, "has not received waypoints yet, will ignore listened state")
+            return
+        o = self.blocks.guidance.step(m.position.x, m.position.y, m.position.theta, m.velocity.u, m.velocity.v)
+        self.send("/desired_yaw_angle", lambda p: convert.control_msg(o.theta_d, o.leg_length, o.waypoint_index, p))
+        self.send("/desired_surge_velocity",
+                  lambda p: convert.control_msg(o.u_d, o.leg_length, o.waypoint_index, p))
+        if o.finished and not self.done:
+            self.done = True
+            log(self.ros_name, f"finished path at t = {m.time:.1f} s")
+            self._finish_pub.write(convert.bool_msg(True))
+
+
+class YawControllerNode(GraphNode):
+    """yaw_controller (E.8): ``init_yaw_control``; ``filtered_state`` + ``desired_yaw_angle`` -> ``rudder_angle``
+    (rad, positive turns the ship to port, as :mod:`shipsim.conventions`)."""
+
+    ros_name = "yaw_controller_node"
+
+    def __init__(self, *a: Any, **kw: Any) -> None:
+        super().__init__(*a, **kw)
+        self.gate = Gate(("/filtered_state", "/desired_yaw_angle"), self._step)
+        self.advertise("/rudder_angle")
+        self.listen("/filtered_state", lambda m: self.gate.put("/filtered_state", m))
+        self.listen("/desired_yaw_angle", lambda m: self.gate.put("/desired_yaw_angle", m))
+        self.node.service("/init_yaw_control", convert.INIT_VALUES, self._init)
+
+    def _init(self, req: Any, resp: Any) -> None:
+        y = self.blocks.yaw
+        y.reset()
+        self.gate.clear()
+        ini = self.scenario.initial
+        p = req.initial_state.position
+        resp.yaw = y.step(snap(p.theta, ini.theta), snap(req.initial_state.velocity.r, ini.r), float(req.yaw))
+        resp.surge = req.surge
+        y.reset()  # the service answer does not count as a controller step
+
+    def _step(self, v: dict[str, Any]) -> None:
+        f, d = v["/filtered_state"], v["/desired_yaw_angle"]
+        delta = self.blocks.yaw.step(f.position.theta, f.velocity.r, d.desired_value)
+        self.send("/rudder_angle", lambda p: convert.float32_msg(delta, p))
+
+
+class SurgeControllerNode(GraphNode):
+    """surge_controller (E.5): ``init_surge_control``; ``filtered_state`` + ``desired_surge_velocity`` ->
+    ``propeller_thrust`` (N)."""
+
+    ros_name = "surge_controller_node"
+
+    def __init__(self, *a: Any, **kw: Any) -> None:
+        super().__init__(*a, **kw)
+        self.waypoints = np.array(self.scenario.waypoint_array(), dtype=np.float64)
+        self.gate = Gate(("/filtered_state", "/desired_surge_velocity"), self._step)
+        self.advertise("/propeller_thrust")
+        self.listen("/filtered_state", lambda m: self.gate.put("/filtered_state", m))
+        self.listen("/desired_surge_velocity", lambda m: self.gate.put("/desired_surge_velocity", m))
+        self.node.service("/init_surge_control", convert.INIT_VALUES, self._init)
+
+    def _leg_angle(self, idx: int) -> float:
+        w = self.waypoints
+        i = min(max(idx, 1), w.shape[0] - 1)
+        return math.atan2(w[i, 1] - w[i - 1, 1], w[i, 0] - w[i - 1, 0])
+
+    def _init(self, req: Any, resp: Any) -> None:
+        s = self.blocks.surge
+        self.waypoints = _waypoints_from(req, self.scenario)
+        s.reset()
+        self.gate.clear()
+        ini = self.scenario.initial
+        st = req.initial_state
+        leg = math.hypot(self.waypoints[1, 0] - self.waypoints[0, 0], self.waypoints[1, 1] - self.waypoints[0, 1])
+        resp.surge = s.step(snap(st.velocity.u, ini.u), snap(st.velocity.v, ini.v),
+                            snap(st.position.theta, ini.theta), float(req.surge), 1, leg, self._leg_angle(1))
+        resp.yaw = req.yaw
+        s.reset()
+
+    def _step(self, v: dict[str, Any]) -> None:
+        f, d = v["/filtered_state"], v["/desired_surge_velocity"]
+        idx = int(d.current_waypoint)
+        tau = self.blocks.surge.step(f.velocity.u, f.velocity.v, f.position.theta, d.desired_value, idx,
+                                     d.distance_waypoints, self._leg_angle(idx))
+        self.send("/propeller_thrust", lambda p: convert.float32_msg(tau, p))
+
+
+class ControlAllocationNode(GraphNode):
+    """control_allocation (E.2): ``propeller_thrust`` + ``filtered_state`` -> ``propeller_rotation`` (rev/s)."""
+
+    ros_name = "control_allocation_node"
+
+    def __init__(self, *a: Any, **kw: Any) -> None:
+        super().__init__(*a, **kw)
+        self.gate = Gate(("/propeller_thrust", "/filtered_state"), self._step)
+        self.advertise("/propeller_rotation")
+        self.listen("/propeller_thrust", lambda m: self.gate.put("/propeller_thrust", m))
+        self.listen("/filtered_state", lambda m: self.gate.put("/filtered_state", m))
+
+    def _step(self, v: dict[str, Any]) -> None:
+        n = self.blocks.allocation.step(v["/propeller_thrust"].data, v["/filtered_state"].velocity.u)
+        self.send("/propeller_rotation", lambda p: convert.float32_msg(n, p))
+
+
+NODE_CLASSES: dict[str, type[GraphNode]] = {
+    "simulator": SimulatorNode, "gps_imu_simul": GpsImuNode, "wave_filter": WaveFilterNode,
+    "los_guidance": LosGuidanceNode, "yaw_controller": YawControllerNode, "surge_controller": SurgeControllerNode,
+    "control_allocation": ControlAllocationNode,
+}

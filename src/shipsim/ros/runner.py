@@ -1,0 +1,73 @@
+"""Start one node of the graph from command-line style options (shared by ``shipsim node`` and the launcher)."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from typing import Any
+
+from shipsim.scenario import Scenario, load_scenario
+
+
+def scenario_for(scenario: str | None, vessel: str | None, environment: str | None) -> Scenario:
+    """A scenario file or name; or the monograph's default path with the given vessel and environment."""
+    if scenario:
+        sc = load_scenario(scenario)
+        updates: dict[str, Any] = {}
+        if vessel:
+            updates["vessel"] = vessel
+        if environment:
+            updates["environment"] = environment
+        return sc.model_copy(update=updates) if updates else sc
+    base = load_scenario("case01")
+    return base.model_copy(update={"vessel": vessel or base.vessel, "environment": environment or base.environment})
+
+
+def parser() -> argparse.ArgumentParser:
+    """The node options."""
+    p = argparse.ArgumentParser(prog="shipsim node", description="Run one node of the path-following graph.")
+    p.add_argument("name")
+    p.add_argument("--scenario", default=None)
+    p.add_argument("--scenario-json", default=None, help="a scenario as JSON (what the launcher passes)")
+    p.add_argument("--vessel", default=None)
+    p.add_argument("--environment", default=None)
+    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--precise", action="store_true", help="exchange the float64 lockstep twins")
+    p.add_argument("--pace", type=float, default=0.0, help="simulator only: real time x this factor (0 = lockstep)")
+    p.add_argument("--on-finish", default="shutdown", choices=("shutdown", "end"))
+    return p
+
+
+def run_node(name: str, *, scenario: str | None = None, scenario_json: str | None = None,
+             vessel: str | None = None, environment: str | None = None, seed: int | None = None,
+             precise: bool = False, pace: float = 0.0, on_finish: str = "shutdown") -> int:
+    """Build and spin one node until ``/shutdown``; returns the exit code."""
+    from shipsim.ros import nodes
+
+    if name not in nodes.NODE_CLASSES:
+        sys.stderr.write(f"unknown node {name!r}; choose one of {', '.join(nodes.NODE_NAMES)}\n")
+        return 2
+    signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
+    if scenario_json:
+        from pathlib import Path
+
+        sc = Scenario.model_validate_json(Path(scenario_json).read_text())
+    else:
+        sc = scenario_for(scenario, vessel, environment)
+    kw: dict[str, Any] = {"seed": seed, "precise": precise}
+    if name == "simulator":
+        kw["pace"] = pace
+    if name == "los_guidance":
+        kw["on_finish"] = on_finish
+    node = nodes.NODE_CLASSES[name](sc, **kw)
+    node.spin()
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``python -m shipsim.ros``."""
+    a = parser().parse_args(argv)
+    return run_node(a.name, scenario=a.scenario, scenario_json=a.scenario_json, vessel=a.vessel,
+                    environment=a.environment, seed=a.seed,
+                    precise=a.precise, pace=a.pace, on_finish=a.on_finish)

@@ -23,7 +23,7 @@ def _root() -> None:
     """Open ship manoeuvring simulator: manoeuvres, path following, ROS 2 nodes, web API."""
 
 
-_MODULES: tuple[str, ...] = ("demo", "serve", "bag")
+_MODULES: tuple[str, ...] = ("demo", "serve", "bag", "node", "launch")
 
 
 def _register_all() -> None:

@@ -1,0 +1,57 @@
+"""``shipsim launch SCENARIO``: the whole node graph, one process per node, initialised like the backend."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``launch`` command to ``app``."""
+
+    @app.command("launch")
+    def launch_cmd(
+        scenario: Annotated[str, typer.Argument(help="scenario TOML file or built-in case (case03)")],
+        seed: Annotated[int | None, typer.Option("--seed", min=0, help="seed (default: the scenario's)")] = None,
+        record: Annotated[Path | None, typer.Option("--record", help="write a rosbag2 bag of the topics here")
+                          ] = None,
+        storage: Annotated[str, typer.Option("--storage", help="bag storage: mcap or sqlite3")] = "mcap",
+        distro: Annotated[str, typer.Option("--distro", help="bag metadata: jazzy (v9) or humble (v8)")] = "jazzy",
+        topic: Annotated[list[str] | None, typer.Option("--topic", "-t", help="topic(s) to record; default all")
+                         ] = None,
+        pace: Annotated[float, typer.Option("--pace", min=0.0, help="real time x this factor; 0 = lockstep")] = 0.0,
+        log_dir: Annotated[Path | None, typer.Option("--log-dir", help="keep each node's log here")] = None,
+        as_json: Annotated[bool, typer.Option("--json", help="print only the JSON object of `shipsim run --json`")
+                           ] = False,
+    ) -> None:
+        """Start every node as its own process, run SCENARIO to the end, print the metrics, stop every process."""
+        from shipsim.campaign import campaign_success
+        from shipsim.errors import ShipsimError
+        from shipsim.ros.launch import launch
+        from shipsim.scenario import load_scenario
+
+        try:
+            sc = load_scenario(scenario)
+            res = launch(sc, seed=seed, record=record, storage=storage, distro=distro, topics=topic, pace=pace,
+                         log_dir=log_dir)
+        except ShipsimError as exc:
+            typer.echo(f"error: {exc}", err=True)
+            if record is not None:
+                typer.echo(f"the bag in {record} was closed and is readable", err=True)
+            raise typer.Exit(2) from None
+        summary = {"runs": [res.to_json_dict()], "success": campaign_success([res])}
+        if as_json:
+            sys.stdout.write(json.dumps(summary) + "\n")
+            return
+        d = res.to_json_dict()
+        typer.echo(f"{sc.name} through the node graph ({res.extra['mode']}, seed {d['seed']}): status {d['status']}")
+        for k in ("cte_mean", "cte_max", "we_mean", "we_max", "reached_final", "finish_time_s"):
+            typer.echo(f"  {k:<14} {d[k]}")
+        typer.echo(f"  {res.extra['steps']} steps in {res.extra['wall_s']:.2f} s wall: "
+                   f"{res.extra['realtime_factor']:.0f}x real time")
+        if record is not None:
+            typer.echo(f"bag: {record}")

@@ -20,8 +20,11 @@ Order of the blocks in one 0.1 s step (the fast loop and the node graph run the 
 The monograph's asynchronous graph (chapter 2.2) publishes each controller's previous command when a new
 filtered state arrives and then computes the next one, i.e. the actuators see commands one step late; a loop
 that wants that delay holds (delta, n) for one step.  See docs/gnc.md.
+
+Steps 2-7 as one kernel: :func:`shipsim.gnc.autopilot.autopilot_step`, owned by :class:`Autopilot`.
 """
 
+from shipsim.gnc.autopilot import Autopilot, AutopilotOutput, autopilot_step
 from shipsim.gnc.control import (
     AllocationParams,
     SurgeController,
@@ -45,6 +48,8 @@ from shipsim.gnc.navigation import (
 
 __all__ = [
     "AllocationParams",
+    "Autopilot",
+    "AutopilotOutput",
     "FilterParams",
     "GpsImuSensor",
     "GuidanceOutput",
@@ -58,6 +63,7 @@ __all__ = [
     "YawController",
     "YawParams",
     "allocation_step",
+    "autopilot_step",
     "filter_step",
     "guidance_step",
     "sensor_step",

@@ -183,6 +183,16 @@ class GuidanceOutput(NamedTuple):
     circle_reaches_leg: bool
     """False when |cross-track| >= R_los (LOS point = foot of the perpendicular)."""
 
+    @classmethod
+    def from_array(cls, o: np.ndarray) -> GuidanceOutput:
+        """Read the kernel's ``out`` vector (float64[GUIDANCE_NOUT])."""
+        return cls(
+            theta_d=float(o[GO_THETA_D]), u_d=float(o[GO_U_D]), waypoint_index=int(o[GO_IDX]),
+            leg_length=float(o[GO_LEG_LENGTH]), leg_angle=float(o[GO_LEG_ANGLE]), x_los=float(o[GO_X_LOS]),
+            y_los=float(o[GO_Y_LOS]), finished=bool(o[GO_FINISHED]), no_more_waypoints=bool(o[GO_NO_MORE]),
+            circle_reaches_leg=bool(o[GO_REACHES]),
+        )
+
 
 class LosGuidance:
     """Waypoint manager + enclosure LOS block.  ``step(x, y, theta, u, v) -> GuidanceOutput``.
@@ -210,13 +220,7 @@ class LosGuidance:
         check_finite("LosGuidance.step", x, y, theta, u, v)
         guidance_step(self.params_array, self.state_array, self.waypoints, float(x), float(y), float(theta),
                       float(u), float(v), self.out_array)
-        o = self.out_array
-        return GuidanceOutput(
-            theta_d=float(o[GO_THETA_D]), u_d=float(o[GO_U_D]), waypoint_index=int(o[GO_IDX]),
-            leg_length=float(o[GO_LEG_LENGTH]), leg_angle=float(o[GO_LEG_ANGLE]), x_los=float(o[GO_X_LOS]),
-            y_los=float(o[GO_Y_LOS]), finished=bool(o[GO_FINISHED]), no_more_waypoints=bool(o[GO_NO_MORE]),
-            circle_reaches_leg=bool(o[GO_REACHES]),
-        )
+        return GuidanceOutput.from_array(self.out_array)
 
     @property
     def waypoint_index(self) -> int:

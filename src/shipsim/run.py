@@ -1,0 +1,359 @@
+"""The closed loop: simulator + GNC blocks stepped in order every dt, compiled, fast-time or in chunks.
+
+One 0.1 s step k at time t_k = k dt (the order the node graph reproduces in lockstep, see shipsim.gnc)::
+
+    observe    -> true_k      reported state (LF + first-order wave motion), interface frame
+    sensor     -> sensed_k    true_k + GPS/IMU noise (one standard_normal(6) draw per step)
+    filter     -> filtered_k  notch + Butterworth cascade, streaming
+    guidance   -> theta_d, u_d, waypoint index (waypoint manager + LOS on filtered_k); finished?
+    metrics    -> cte_k, we_k on true_k against the leg the metric rules pick
+    yaw        -> rudder command        (filtered theta, r, theta_d)
+    surge      -> thrust command        (filtered u, v, theta, u_d, leg)
+    allocation -> propeller command     (thrust, filtered u)
+    advance    -> state at t_{k+1}      (RK4 with actuator saturation and rate limits)
+
+Row k of the time series holds the values of step k (achieved actuators at t_k, commands sent at t_k).  The run
+ends when the guidance reports the final waypoint reached (``finished``), at the time limit, when the
+integration diverges, or when the ship strays far from the path (``out_of_bounds``); what was computed stays.
+
+Seeds: the run seed feeds a ``numpy.random.SeedSequence`` whose two children seed the wave phases and the
+sensor noise (:func:`component_seeds`), so changing the noise does not change the sea and vice versa.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numba
+import numpy as np
+import pandas as pd
+
+from shipsim.environment import load_environment
+from shipsim.errors import ConfigError
+from shipsim.gnc.control import (
+    AllocationParams,
+    SurgeController,
+    SurgeParams,
+    ThrustAllocation,
+    YawController,
+    YawParams,
+    allocation_step,
+    surge_step,
+    yaw_step,
+)
+from shipsim.gnc.guidance import (
+    GO_IDX,
+    GO_LEG_ANGLE,
+    GO_LEG_LENGTH,
+    GO_THETA_D,
+    GO_U_D,
+    GUIDANCE_NOUT,
+    GuidanceParams,
+    LosGuidance,
+    guidance_step,
+)
+from shipsim.gnc.navigation import FilterParams, GpsImuSensor, SensorParams, StateFilter, filter_step, sensor_step
+from shipsim.metrics import METRIC_NOUT, MO_ATE, MO_CTE, MO_WE, metric_step, summarize
+from shipsim.results import TIMESERIES_COLUMNS, RunResult, RunStatus
+from shipsim.scenario import Scenario
+from shipsim.simulator import Simulator, advance, observe
+from shipsim.state import ShipState
+from shipsim.vessel import Vessel, load_vessel
+
+NCOL = len(TIMESERIES_COLUMNS)
+C = {name: i for i, name in enumerate(TIMESERIES_COLUMNS)}
+
+# loop return codes
+LOOP_RUNNING = 0
+LOOP_FINISHED = 1
+LOOP_DIVERGED_NAN = 2
+LOOP_DIVERGED_BOUNDS = 3
+LOOP_OUT_OF_BOUNDS = 4
+
+HULL_POINTS = 60
+"""Points of the hull outline used by the width error (the hull point farthest from the line)."""
+
+
+def component_seeds(seed: int) -> tuple[int, int]:
+    """(wave seed, sensor seed) derived from a run seed through ``numpy.random.SeedSequence`` children."""
+    waves, sensor = np.random.SeedSequence(int(seed)).spawn(2)
+    return int(waves.generate_state(1, np.uint64)[0] >> np.uint64(1)), int(
+        sensor.generate_state(1, np.uint64)[0] >> np.uint64(1)
+    )
+
+
+class Blocks:
+    """The GNC blocks of one scenario, built with the monograph's defaults and the scenario's overrides.
+
+    The same objects serve the compiled loop (their ``params_array``/``state_array``) and the node graph
+    (their ``step`` methods).
+    """
+
+    def __init__(self, scenario: Scenario, vessel: Vessel, sensor_seed: int) -> None:
+        ap = scenario.autopilot
+        g_kw: dict[str, Any] = {"R_w": scenario.R_w, "R_w_final": scenario.R_w_final}
+        if ap.R_los is not None:
+            g_kw["R_los"] = ap.R_los
+        y_kw: dict[str, Any] = {"dt": scenario.dt}
+        for key, name in (("yaw_Kp", "Kp"), ("yaw_Kd", "Kd"), ("yaw_Ki", "Ki")):
+            if getattr(ap, key) is not None:
+                y_kw[name] = getattr(ap, key)
+        s_kw: dict[str, Any] = {}
+        for key, name in (("surge_phi", "phi"), ("surge_F", "F")):
+            if getattr(ap, key) is not None:
+                s_kw[name] = getattr(ap, key)
+        try:
+            self.guidance = LosGuidance(scenario.waypoint_array(), GuidanceParams.from_vessel(vessel, **g_kw))
+            self.sensor = GpsImuSensor(SensorParams(enabled=scenario.sensor_noise), seed=sensor_seed)
+            self.filter = StateFilter(FilterParams(notch=ap.wave_filter, lowpass=ap.lowpass_filter, dt=scenario.dt))
+            self.yaw = YawController(YawParams.from_vessel(vessel, **y_kw))
+            self.surge = SurgeController(SurgeParams.from_vessel(vessel, **s_kw))
+            self.allocation = ThrustAllocation(AllocationParams.from_vessel(vessel))
+        except ValueError as exc:  # pydantic ValidationError is a ValueError
+            raise ConfigError(f"scenario {scenario.name!r}: autopilot settings: {exc}") from None
+        self.hull = np.ascontiguousarray(vessel.hull_outline(HULL_POINTS), dtype=np.float64)
+
+    def reset(self) -> None:
+        """Every block back to its initial state (the sensor's noise stream restarts from its seed)."""
+        self.guidance.reset()
+        self.sensor.reset()
+        self.filter.reset()
+        self.yaw.reset()
+        self.surge.reset()
+        self.allocation.reset()
+
+
+@numba.njit(cache=True)
+def closed_loop(
+    k0: int, n: int, dt: float, hist: np.ndarray, st: np.ndarray,
+    vp: np.ndarray, ep: np.ndarray, waves: np.ndarray, noise: np.ndarray,
+    sp: np.ndarray, ss: np.ndarray, fp: np.ndarray, fs: np.ndarray,
+    gp: np.ndarray, gs: np.ndarray, wps: np.ndarray,
+    yp: np.ndarray, ys: np.ndarray, up: np.ndarray, us: np.ndarray, alp: np.ndarray, als: np.ndarray,
+    hull: np.ndarray, bound: float,
+) -> tuple[int, int]:
+    """Steps ``k0 .. k0+n-1`` of the closed loop (see the module docstring), writing rows of ``hist``.
+
+    ``st`` is the simulator's LF state (advanced in place); ``noise[i]`` the standard-normal draws of step
+    ``k0 + i``; the other arrays are the blocks' params and states.  Returns (rows written so far, code).
+    """
+    true6 = np.empty(6)
+    sensed6 = np.empty(6)
+    filt6 = np.empty(6)
+    gout = np.empty(GUIDANCE_NOUT)
+    mout = np.empty(METRIC_NOUT)
+    for i in range(n):
+        k = k0 + i
+        t = k * dt
+        observe(st, t, vp, ep, waves, true6)
+        sensor_step(sp, ss, true6, noise[i], sensed6)
+        filter_step(fp, fs, sensed6, filt6)
+        finished = guidance_step(gp, gs, wps, filt6[0], filt6[1], filt6[2], filt6[3], filt6[4], gout)
+        metric_step(wps, hull, true6[0], true6[1], true6[2], gout[GO_IDX], mout)
+        delta = yaw_step(yp, ys, filt6[2], filt6[5], gout[GO_THETA_D])
+        tau = surge_step(up, us, filt6[3], filt6[4], filt6[2], gout[GO_U_D], gout[GO_IDX], gout[GO_LEG_LENGTH],
+                         gout[GO_LEG_ANGLE])
+        ncmd = allocation_step(alp, als, tau, filt6[3])
+        row = hist[k]
+        row[0] = t
+        for j in range(6):
+            row[1 + j] = true6[j]
+            row[7 + j] = sensed6[j]
+            row[13 + j] = filt6[j]
+        row[19] = gout[GO_THETA_D]
+        row[20] = gout[GO_U_D]
+        row[21] = tau
+        row[22] = delta
+        row[23] = ncmd
+        row[24] = st[6]
+        row[25] = st[7]
+        row[26] = mout[MO_CTE]
+        row[27] = mout[MO_WE]
+        row[28] = gout[GO_IDX]
+        if finished != 0:
+            return k + 1, LOOP_FINISHED
+        if mout[MO_ATE] > bound:
+            return k + 1, LOOP_OUT_OF_BOUNDS
+        code = advance(st, t, dt, delta, ncmd, vp, ep, waves)
+        if code == 1:
+            return k + 1, LOOP_DIVERGED_NAN
+        if code != 0:
+            return k + 1, LOOP_DIVERGED_BOUNDS
+    return k0 + n, LOOP_RUNNING
+
+
+assert [C[c] for c in ("time", "x", "x_s", "x_f", "theta_d", "u_d", "thrust_cmd", "rudder_cmd", "propeller_cmd",
+                       "rudder", "propeller", "cte", "we", "waypoint")] == [
+    0, 1, 7, 13, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28], "closed_loop writes columns by these positions"
+
+_CODE_STATUS = {
+    LOOP_FINISHED: RunStatus.FINISHED,
+    LOOP_DIVERGED_NAN: RunStatus.DIVERGED,
+    LOOP_DIVERGED_BOUNDS: RunStatus.DIVERGED,
+    LOOP_OUT_OF_BOUNDS: RunStatus.OUT_OF_BOUNDS,
+}
+_CODE_MESSAGE = {
+    LOOP_FINISHED: "reached the final waypoint",
+    LOOP_DIVERGED_NAN: "the integration produced NaN or infinity; states up to the step before are kept",
+    LOOP_DIVERGED_BOUNDS: "a speed or the yaw rate left the physical bounds; states up to the step before are kept",
+    LOOP_OUT_OF_BOUNDS: "the ship strayed too far from the path",
+}
+
+
+def out_of_bounds_radius(waypoints: list[tuple[float, float, float]]) -> float:
+    """Distance from the final waypoint (m) beyond which a run is stopped as out of bounds:
+    twice the farthest waypoint's distance from it, plus 5 km."""
+    xl, yl, _ = waypoints[-1]
+    return 2.0 * max(math.hypot(x - xl, y - yl) for x, y, _ in waypoints) + 5000.0
+
+
+class LiveRun:
+    """A closed-loop run that advances in chunks (for progress bars, live viewers and pacing).
+
+    ``advance(n)`` runs up to ``n`` compiled steps and returns True once the run has ended;
+    ``snapshot()`` is the latest step; ``result()`` what was computed so far.
+    """
+
+    def __init__(self, scenario: Scenario, seed: int | None = None) -> None:
+        self.scenario = scenario
+        self.seed = int(scenario.seed if seed is None else seed)
+        if self.seed < 0:
+            raise ConfigError(f"seed: must be >= 0, got {self.seed}")
+        self.vessel = load_vessel(scenario.vessel)
+        self.environment = load_environment(scenario.environment)
+        wave_seed, sensor_seed = component_seeds(self.seed)
+        self.simulator = Simulator(self.vessel, self.environment, dt=scenario.dt, seed=wave_seed, record=False)
+        ini = scenario.initial
+        self.simulator.reset(ShipState(x=ini.x, y=ini.y, theta=ini.theta, u=ini.u, v=ini.v, r=ini.r))
+        self.blocks = Blocks(scenario, self.vessel, sensor_seed)
+        self.n_max = math.floor(scenario.time_limit_s / scenario.dt + 1e-9) + 1
+        self._hist = np.full((self.n_max, NCOL), np.nan)
+        self._k = 0
+        self._status = RunStatus.RUNNING
+        self._message = ""
+        self._bound = out_of_bounds_radius(scenario.waypoint_array())
+
+    @property
+    def status(self) -> RunStatus:
+        """RUNNING until the run ends."""
+        return self._status
+
+    @property
+    def steps(self) -> int:
+        """Steps computed so far."""
+        return self._k
+
+    @property
+    def done(self) -> bool:
+        """True once the run has ended."""
+        return self._status is not RunStatus.RUNNING
+
+    @property
+    def progress(self) -> float:
+        """Rough progress in [0, 1]: simulated time over the time limit (1 when ended)."""
+        return 1.0 if self.done else self._k / self.n_max
+
+    def advance(self, n_steps: int) -> bool:
+        """Run up to ``n_steps`` steps; True when the run has ended (finished, time limit, diverged, ...)."""
+        if self.done:
+            return True
+        m = min(int(n_steps), self.n_max - self._k)
+        if m <= 0:
+            self._end(RunStatus.TIME_LIMIT, f"time limit {self.scenario.time_limit_s:g} s reached")
+            return True
+        b = self.blocks
+        noise = b.sensor.rng.standard_normal((m, 6))
+        vp, ep, waves = self.simulator.kernel_args()
+        k, code = closed_loop(
+            self._k, m, self.scenario.dt, self._hist, self.simulator._x, vp, ep, waves, noise,
+            b.sensor.params_array, b.sensor.state_array, b.filter.params_array, b.filter.state_array,
+            b.guidance.params_array, b.guidance.state_array, b.guidance.waypoints,
+            b.yaw.params_array, b.yaw.state_array, b.surge.params_array, b.surge.state_array,
+            b.allocation.params_array, b.allocation.state_array, b.hull, self._bound,
+        )
+        self._k = int(k)
+        if code != LOOP_RUNNING:
+            self._end(_CODE_STATUS[code], _CODE_MESSAGE[code])
+        elif self._k >= self.n_max:
+            self._end(RunStatus.TIME_LIMIT, f"time limit {self.scenario.time_limit_s:g} s reached")
+        return self.done
+
+    def run(self, progress: Callable[[float], None] | None = None, chunk_s: float = 60.0) -> RunResult:
+        """Advance to the end (in chunks of ``chunk_s`` simulated seconds when reporting progress)."""
+        chunk = self.n_max if progress is None else max(1, int(chunk_s / self.scenario.dt))
+        while not self.advance(chunk):
+            if progress is not None:
+                progress(self.progress)
+        if progress is not None:
+            progress(1.0)
+        return self.result()
+
+    def stop(self, message: str = "ended by the user") -> None:
+        """End the run now with status ``stopped`` (no-op once ended)."""
+        if not self.done:
+            self._end(RunStatus.STOPPED, message)
+
+    def _end(self, status: RunStatus, message: str) -> None:
+        self._status = status
+        self._message = message
+
+    def snapshot(self) -> dict[str, Any]:
+        """The latest step: time, true pose and velocities, actuators, next waypoint, cte, status."""
+        if self._k == 0:
+            s = self.simulator.state
+            out: dict[str, Any] = {"time": s.time, "x": s.x, "y": s.y, "theta": s.theta, "u": s.u, "v": s.v,
+                                   "r": s.r, "rudder": s.rudder, "propeller": s.propeller, "waypoint": 1,
+                                   "cte": 0.0}
+        else:
+            row = self._hist[self._k - 1]
+            out = {name: float(row[C[name]]) for name in ("time", "x", "y", "theta", "u", "v", "r", "rudder",
+                                                            "propeller", "cte", "we", "theta_d", "u_d",
+                                                            "rudder_cmd", "propeller_cmd")}
+            out["waypoint"] = int(row[C["waypoint"]])
+        out["status"] = self._status.value
+        out["step"] = self._k
+        return out
+
+    def timeseries(self) -> pd.DataFrame:
+        """The rows computed so far as a DataFrame (columns :data:`TIMESERIES_COLUMNS`)."""
+        df = pd.DataFrame(self._hist[: self._k].copy(), columns=list(TIMESERIES_COLUMNS))
+        df["waypoint"] = df["waypoint"].astype(np.int64)
+        return df
+
+    def result(self) -> RunResult:
+        """What was computed so far, with metrics over those rows."""
+        ts = self.timeseries()
+        k = self._k
+        if k:
+            last = self._hist[k - 1]
+            wl = self.scenario.waypoint_array()[-1]
+            ate = math.hypot(last[C["x"]] - wl[0], last[C["y"]] - wl[1])
+        else:
+            ate = math.nan
+        metrics = summarize(
+            ts["cte"].to_numpy(), ts["we"].to_numpy(), ate=ate, R_w_final=self.scenario.R_w_final,
+            beam=self.vessel.beam,
+            finish_time_s=float(self._hist[k - 1, 0]) if k else None,
+        )
+        finished = self._status is RunStatus.FINISHED
+        metrics["reached_final"] = finished
+        metrics["finish_time_s"] = float(self._hist[k - 1, 0]) if (finished and k) else None
+        metrics["success"] = bool(finished and metrics["cte_mean"] < 0.5 * self.vessel.beam)
+        metrics["along_track_error"] = metrics.pop("ate")
+        metrics["steps"] = k
+        metrics["sim_time_s"] = float(self._hist[k - 1, 0]) if k else 0.0
+        return RunResult(scenario=self.scenario, seed=self.seed, status=self._status, metrics=metrics,
+                         timeseries=ts, message=self._message)
+
+
+def run_scenario(
+    scenario: Scenario, seed: int | None = None, progress: Callable[[float], None] | None = None
+) -> RunResult:
+    """Run ``scenario`` to its end in-process (fast-time) and return its result."""
+    return LiveRun(scenario, seed=seed).run(progress=progress)
+
+
+__all__ = ["Blocks", "LiveRun", "RunResult", "RunStatus", "closed_loop", "component_seeds", "run_scenario"]
+

@@ -1,0 +1,201 @@
+"""``shipsim maneuver turning|zigzag|stopping``: standard manoeuvres, their IMO figures and a trajectory plot."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from shipsim.errors import ShipsimError
+
+err_console = Console(stderr=True)
+
+VesselOpt = Annotated[str, typer.Option("--vessel", help="built-in vessel (tanker_l186, kvlcc2) or TOML path")]
+EnvOpt = Annotated[str, typer.Option("--environment", help="built-in environment or TOML path")]
+JsonOpt = Annotated[bool, typer.Option("--json", help="print only a JSON object on stdout")]
+PlotOpt = Annotated[
+    Path | None,
+    typer.Option("--plot", help="trajectory PNG path (default shipsim_<manoeuvre>_<vessel>.png; none with --json)"),
+]
+SpeedOpt = Annotated[float | None, typer.Option("--speed-kn", help="approach speed, kn (default: service speed)")]
+
+
+def _fail(exc: Exception) -> typer.Exit:
+    err_console.print(f"[red]error:[/red] {exc}")
+    return typer.Exit(2)
+
+
+def _clean(d: dict[str, Any]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        if isinstance(v, float) and not math.isfinite(v):
+            out[k] = None
+        elif isinstance(v, float):
+            out[k] = float(v)
+        else:
+            out[k] = v
+    return out
+
+
+def _table(title: str, rows: list[tuple[str, str]]) -> None:
+    t = Table(title=title)
+    t.add_column("figure")
+    t.add_column("value", justify="right")
+    for name, val in rows:
+        t.add_row(name, val)
+    Console().print(t)
+
+
+def _plot(track: Any, title: str, path: Path, L: float) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 6))
+    ax.plot((track.x - track.x[0]) / L, (track.y - track.y[0]) / L, lw=1.5)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x / L (east)")
+    ax.set_ylabel("y / L (north)")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.4)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _speed(speed_kn: float | None) -> float | None:
+    from shipsim.conventions import KNOT
+
+    return None if speed_kn is None else speed_kn * KNOT
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``maneuver`` command group to ``app``."""
+    group = typer.Typer(help="Standard manoeuvres (IMO MSC.137(76)) in calm water or any environment.",
+                        no_args_is_help=True)
+    app.add_typer(group, name="maneuver")
+
+    @group.command("turning")
+    def turning_cmd(
+        vessel: VesselOpt = "tanker_l186",
+        rudder: Annotated[float, typer.Option("--rudder", help="rudder, deg; positive turns to PORT")] = 35.0,
+        environment: EnvOpt = "calm",
+        speed_kn: SpeedOpt = None,
+        as_json: JsonOpt = False,
+        plot: PlotOpt = None,
+    ) -> None:
+        """Turning circle: advance, transfer, tactical diameter."""
+        from shipsim.maneuvers import turning_circle
+        from shipsim.vessel import load_vessel
+
+        try:
+            v = load_vessel(vessel)
+            res = turning_circle(v, rudder, environment=environment, speed=_speed(speed_kn))
+        except ShipsimError as exc:
+            raise _fail(exc) from None
+        d = _clean(res.to_dict())
+        if as_json:
+            typer.echo(json.dumps(d))
+            if plot is not None:
+                _plot(res.track, f"{v.name}: turning {rudder:+.0f} deg", plot, v.L_pp)
+            return
+        side = "port" if rudder > 0 else "starboard"
+        _table(f"{v.name}: turning circle, {abs(rudder):.0f} deg to {side}, {res.approach_speed_m_s:.2f} m/s", [
+            ("advance", f"{res.advance_m:.0f} m = {res.advance_L:.2f} L (IMO <= 4.5 L)"),
+            ("transfer", f"{res.transfer_m:.0f} m = {res.transfer_L:.2f} L"),
+            ("tactical diameter", f"{res.tactical_diameter_m:.0f} m = {res.tactical_diameter_L:.2f} L (IMO <= 5 L)"),
+            ("time to 90 / 180 deg", f"{res.time_to_90_s:.0f} / {res.time_to_180_s:.0f} s"),
+            ("speed at end / approach", f"{res.final_speed_ratio:.2f}"),
+            ("propeller", f"{res.propeller_rev_s:.3f} rev/s"),
+        ])
+        path = plot or Path(f"shipsim_turning_{v.name}.png")
+        _plot(res.track, f"{v.name}: turning {rudder:+.0f} deg", path, v.L_pp)
+        typer.echo(f"trajectory plot: {path}")
+
+    @group.command("zigzag")
+    def zigzag_cmd(
+        vessel: VesselOpt = "tanker_l186",
+        angle: Annotated[float, typer.Option("--angle", help="rudder and switch-heading angle, deg")] = 10.0,
+        heading: Annotated[
+            float | None, typer.Option("--heading", help="switch heading, deg (default = angle)")
+        ] = None,
+        first: Annotated[str, typer.Option("--first", help="first rudder side: starboard or port")] = "starboard",
+        environment: EnvOpt = "calm",
+        speed_kn: SpeedOpt = None,
+        as_json: JsonOpt = False,
+        plot: PlotOpt = None,
+    ) -> None:
+        """Zigzag ANGLE/HEADING: overshoot angles."""
+        from shipsim.maneuvers import zigzag, zigzag_10_limits
+        from shipsim.vessel import load_vessel
+
+        try:
+            v = load_vessel(vessel)
+            if first not in ("port", "starboard"):
+                raise typer.BadParameter("--first must be 'port' or 'starboard'")
+            res = zigzag(v, angle, heading, first=first,  # type: ignore[arg-type]
+                         environment=environment, speed=_speed(speed_kn))
+        except ShipsimError as exc:
+            raise _fail(exc) from None
+        d = _clean(res.to_dict())
+        title = f"{v.name}: zigzag {angle:.0f}/{res.heading_deg:.0f}, first to {first}"
+        if as_json:
+            typer.echo(json.dumps(d))
+            if plot is not None:
+                _plot(res.track, title, plot, v.L_pp)
+            return
+        if angle == 10.0 and res.heading_deg == 10.0:
+            l1, l2 = zigzag_10_limits(res.L_over_V_s)
+            limits = [f" (IMO <= {l1:.1f})", f" (IMO <= {l2:.1f})"]
+        elif angle == 20.0 and res.heading_deg == 20.0:
+            limits = [" (IMO <= 25.0)", ""]
+        else:
+            limits = ["", ""]
+        rows = [("L/V", f"{res.L_over_V_s:.1f} s"), ("approach speed", f"{res.approach_speed_m_s:.2f} m/s")]
+        for i, (os_, t) in enumerate(zip(res.overshoot_deg, res.overshoot_time_s, strict=True)):
+            rows.append((f"overshoot {i + 1}", f"{os_:.1f} deg at {t:.0f} s{limits[i] if i < 2 else ''}"))
+        _table(title, rows)
+        path = plot or Path(f"shipsim_zigzag_{v.name}.png")
+        _plot(res.track, title, path, v.L_pp)
+        typer.echo(f"trajectory plot: {path}")
+
+    @group.command("stopping")
+    def stopping_cmd(
+        vessel: VesselOpt = "tanker_l186",
+        environment: EnvOpt = "calm",
+        speed_kn: SpeedOpt = None,
+        as_json: JsonOpt = False,
+        plot: PlotOpt = None,
+    ) -> None:
+        """Crash stop (full astern): track reach, head reach, time to stop."""
+        from shipsim.maneuvers import stopping
+        from shipsim.vessel import load_vessel
+
+        try:
+            v = load_vessel(vessel)
+            res = stopping(v, environment=environment, speed=_speed(speed_kn))
+        except ShipsimError as exc:
+            raise _fail(exc) from None
+        d = _clean(res.to_dict())
+        title = f"{v.name}: stopping, full astern {res.astern_rev_s:.2f} rev/s"
+        if as_json:
+            typer.echo(json.dumps(d))
+            if plot is not None:
+                _plot(res.track, title, plot, v.L_pp)
+            return
+        _table(title, [
+            ("track reach", f"{res.track_reach_m:.0f} m = {res.track_reach_L:.2f} L (IMO <= 15 L)"),
+            ("head reach", f"{res.head_reach_m:.0f} m = {res.head_reach_L:.2f} L"),
+            ("lateral deviation", f"{res.lateral_deviation_m:.0f} m"),
+            ("time to stop", f"{res.time_to_stop_s:.0f} s"),
+        ])
+        path = plot or Path(f"shipsim_stopping_{v.name}.png")
+        _plot(res.track, title, path, v.L_pp)
+        typer.echo(f"trajectory plot: {path}")

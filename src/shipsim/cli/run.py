@@ -17,6 +17,11 @@ from shipsim.errors import ShipsimError
 err_console = Console(stderr=True)
 
 
+def _out_console() -> Console:
+    """Console for tables: the terminal's width, or 140 columns when stdout is not a terminal."""
+    return Console() if sys.stdout.isatty() else Console(width=140)
+
+
 def _fmt(v: Any, nd: int = 1) -> str:
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "-"
@@ -114,7 +119,7 @@ def _print_runs_table(name: str, results: list[Any], summary: dict[str, Any]) ->
         d = r.to_json_dict()
         table.add_row(str(i), str(d["seed"]), _fmt(d["cte_mean"]), _fmt(d["cte_max"]), _fmt(d["we_mean"]),
                       _fmt(d["we_max"]), _fmt(d["reached_final"]), _fmt(d["finish_time_s"]), d["status"])
-    Console().print(table)
+    _out_console().print(table)
     typer.echo(f"success (final waypoint reached and mean cte < beam/2): {_fmt(summary['success'])}")
 
 
@@ -169,4 +174,4 @@ def print_cases_table(rows: list[dict[str, Any]], runs: int) -> None:
             _fmt(r["we_mean"]), _fmt(r["reached_final"]), _fmt(r["reported_reached_final"]), _fmt(r["success"]),
             _fmt(r["reported_success"]), ",".join(sorted(set(r["status"]))),
         )
-    Console().print(table)
+    _out_console().print(table)

@@ -1,0 +1,65 @@
+"""``shipsim run`` and ``shipsim cases``: the JSON objects, the output folder, clear errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+from typer.testing import CliRunner
+
+from shipsim.cli import app
+from shipsim.results import TIMESERIES_COLUMNS
+
+runner = CliRunner()
+
+
+def test_run_json_prints_only_the_promised_object() -> None:
+    res = runner.invoke(app, ["run", "case03", "--runs", "2", "--seed", "7", "--json"])
+    assert res.exit_code == 0, res.output
+    obj = json.loads(res.stdout)
+    assert set(obj) == {"runs", "success"}
+    assert [r["seed"] for r in obj["runs"]] == [7, 8]
+    for r in obj["runs"]:
+        assert set(r) >= {"cte_mean", "cte_max", "we_mean", "we_max", "reached_final", "finish_time_s", "status",
+                          "seed"}
+        assert r["status"] == "finished"
+    assert obj["success"] is True
+
+
+def test_run_out_writes_metrics_timeseries_and_figures(tmp_path: Path) -> None:
+    out = tmp_path / "r"
+    res = runner.invoke(app, ["run", "case01", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "cte mean" in res.output
+    meta = json.loads((out / "metrics.json").read_text())
+    assert meta["status"] == "finished" and meta["runs"][0]["seed"] == 1
+    ts = pd.read_parquet(out / "timeseries.parquet")
+    assert list(ts.columns) == list(TIMESERIES_COLUMNS)
+    assert (out / "timeseries.csv").is_file()
+    for name in ("path", "surge", "yaw", "propeller", "rudder", "errors"):
+        assert (out / f"{name}.png").stat().st_size > 10_000
+
+
+def test_cases_json_has_every_case_with_the_reported_figures() -> None:
+    res = runner.invoke(app, ["cases", "--runs", "1", "--json"])
+    assert res.exit_code == 0, res.output
+    rows = json.loads(res.stdout)["cases"]
+    assert [r["case"] for r in rows] == list(range(1, 12))
+    for r in rows:
+        assert {"case", "cte_mean", "reached_final", "success", "reported_cte_mean"} <= set(r)
+    assert rows[0]["reported_cte_mean"] == sum([6.4, 6.6, 6.7]) / 3
+
+
+def test_unknown_scenario_is_a_clear_error() -> None:
+    res = runner.invoke(app, ["run", "no_such_case"])
+    assert res.exit_code == 2
+    assert "case01" in res.output and "Traceback" not in res.output
+
+
+def test_bad_scenario_file_names_the_field(tmp_path: Path) -> None:
+    f = tmp_path / "bad.toml"
+    f.write_text('R_w = -3\n[[waypoints]]\nx = 100.0\ny = 0.0\nspeed = 3.0\n')
+    res = runner.invoke(app, ["run", str(f)])
+    assert res.exit_code == 2
+    assert "R_w" in res.output

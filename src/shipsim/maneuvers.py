@@ -418,7 +418,7 @@ def imo_criteria(vessel: Vessel, *, speed: float | None = None, dt: float = 0.1)
     return [
         Criterion("turning: advance", max(t.advance_L for t in turns), 4.5, "L"),
         Criterion("turning: tactical diameter", max(t.tactical_diameter_L for t in turns), 5.0, "L"),
-        Criterion("initial turning: distance at 10 deg (10 deg rudder)", max(i.distance_to_10deg_L for i in init), 2.5,
+        Criterion("initial turning: track to 10 deg", max(i.distance_to_10deg_L for i in init), 2.5,
                   "L"),
         Criterion("zigzag 10/10: first overshoot", max(z.first_overshoot_deg for z in z10), lim1, "deg"),
         Criterion("zigzag 10/10: second overshoot", max(z.second_overshoot_deg for z in z10), lim2, "deg"),

@@ -1,14 +1,36 @@
-"""``shipsim demo``: the main job on the built-in default (what ``make demo`` runs)."""
+"""``shipsim demo``: the main job on the built-in default (what ``make demo`` runs).
+
+Until the path-following cases land here: the tanker_l186 standard manoeuvres in calm deep water at its service
+speed, with the IMO MSC.137(76) limits and the verdict of each criterion.
+"""
 
 from __future__ import annotations
 
 import typer
+from rich.console import Console
+from rich.table import Table
 
 
 def register(app: typer.Typer) -> None:
     """Add the ``demo`` command to ``app``."""
 
     @app.command()
-    def demo() -> None:
+    def demo(vessel: str = typer.Option("tanker_l186", "--vessel", help="built-in vessel or TOML path")) -> None:
         """Run the built-in default job and print its table."""
-        typer.echo("shipsim demo: nothing is built yet")
+        from shipsim.maneuvers import imo_criteria
+        from shipsim.vessel import load_vessel
+
+        v = load_vessel(vessel)
+        criteria = imo_criteria(v)
+        t = Table(title=f"{v.name}: IMO MSC.137(76) manoeuvres, calm water, {v.service_speed_kn:.1f} kn, "
+                        f"L/V {v.L_pp / v.service_speed:.1f} s", caption="worse of port and starboard")
+        t.add_column("criterion")
+        t.add_column("value", justify="right")
+        t.add_column("limit", justify="right")
+        t.add_column("result")
+        for c in criteria:
+            t.add_row(c.name, f"{c.value:.2f} {c.unit}", f"<= {c.limit:.2f} {c.unit}",
+                      "[green]pass[/green]" if c.passed else "[red]FAIL[/red]")
+        Console().print(t)
+        n_pass = sum(c.passed for c in criteria)
+        typer.echo(f"{n_pass}/{len(criteria)} IMO criteria met")

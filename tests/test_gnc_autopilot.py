@@ -104,3 +104,16 @@ def test_closed_loop_case1_reaches_the_final_waypoint():
     # the monograph reports 6.4-6.7 m; the success bound is beam/2 = 16.1 m (eq. 5.2)
     assert meter.cte_mean < 16.1
     assert meter.cte_mean == pytest.approx(8.0, abs=4.0)  # ours: ~9 m (docs/gnc.md); a regression guard
+
+
+def test_pickle_round_trip_continues_identically():
+    import pickle
+
+    track = _track(300)
+    ap = Autopilot(LosGuidance(WPS), GpsImuSensor(seed=5))
+    for row in track[:100]:
+        ap.step(row)
+    clone = pickle.loads(pickle.dumps(ap))  # workers receive blocks mid-run: state arrays and rng travel along
+    for row in track[100:]:
+        a, b = ap.step(row), clone.step(row)
+        assert (a.rudder, a.propeller) == (b.rudder, b.propeller)

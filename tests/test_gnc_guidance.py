@@ -126,8 +126,7 @@ def test_kernel_equals_object():
     wps = np.array([[0.0, 0.0, 2.0], [500.0, 500.0, 3.0], [1000.0, 1000.0, 3.5]])
     g = LosGuidance(wps)
     p = g.params_array.copy()
-    s = np.zeros(GUIDANCE_NSTATE)
-    s[0] = 1.0
+    s = np.zeros(GUIDANCE_NSTATE)  # all zeros is read as a reset state (index 1)
     out = np.zeros(GUIDANCE_NOUT)
     rng = np.random.default_rng(1)
     for k in range(50):

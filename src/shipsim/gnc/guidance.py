@@ -7,7 +7,7 @@ Kernel (``@numba.njit(cache=True)``)::
 
 * ``params`` float64[GUIDANCE_NPARAMS=3]: [R_los (m), R_w (m), R_w_final (m)].
 * ``state`` float64[GUIDANCE_NSTATE=3]: [current waypoint index (starts at 1), no_more_waypoints flag,
-  finished flag].  Reset = [1, 0, 0].
+  finished flag].  Reset = [1, 0, 0] (an all-zero state is read as reset).
 * ``waypoints`` float64[n, 3]: rows (x east m, y north m, desired surge m/s), row 0 is the start point.
 * ``x, y, theta, u, v``: the (filtered) state, interface frame (m, rad from east CCW, m/s, v positive to port).
 * ``out`` float64[GUIDANCE_NOUT=10], see the ``GO_*`` indices: desired yaw theta_d (rad, [0, 2pi)),
@@ -120,6 +120,9 @@ def guidance_step(
     """One guidance step (waypoint manager, then LOS); see the module docstring for the layout."""
     n = waypoints.shape[0]
     idx = int(state[GS_IDX])
+    if idx < 1:  # an all-zero state array means "just reset"
+        idx = 1
+        state[GS_IDX] = 1.0
     if state[GS_NO_MORE] == 0.0:
         if reached_waypoint(x, y, waypoints[idx, 0], waypoints[idx, 1], params[GP_R_W]) or missed_waypoint(
             x, y, waypoints[idx - 1, 0], waypoints[idx - 1, 1], waypoints[idx, 0], waypoints[idx, 1]

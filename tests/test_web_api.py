@@ -53,7 +53,7 @@ class FakeLiveRun:
                     return True
                 continue
             self.theta = math.atan2(w.y - self.y, w.x - self.x) % (2 * math.pi)
-            self.u = w.speed * 10.0  # fast, so tests are short
+            self.u = w.speed
             self.x += self.u * math.cos(self.theta) * sc.dt
             self.y += self.u * math.sin(self.theta) * sc.dt
             self.t += sc.dt
@@ -293,7 +293,12 @@ def test_runs_lifecycle_files_and_persistence(tmp_path: Path) -> None:
         run = _wait(c, run_id)
         assert run["status"] in ("finished", "time_limit")
         assert run["progress"] == 1.0 and run["metrics"]["cte_mean"] is not None
-        assert run["seed"] == 7 and "path" in run["plots"]
+        assert run["seed"] == 7
+        t0 = time.monotonic()  # the figures are drawn in another process after the run ends
+        while (not run["plots"] or run["plots_pending"]) and time.monotonic() - t0 < 60:
+            time.sleep(0.1)
+            run = c.get(f"/runs/{run_id}").json()
+        assert "path" in run["plots"] and run["plots_pending"] is False
         assert run_id in [x["id"] for x in c.get("/runs").json()]
     with _client(tmp_path) as c:  # a restarted server serves earlier runs
         run = c.get(f"/runs/{run_id}").json()

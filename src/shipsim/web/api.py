@@ -61,6 +61,7 @@ def run_view(c: ServerContext, rec: RunRecord) -> dict[str, Any]:
             out["sim_time"] = h.snapshot.get("time")
     d = c.store.run_dir(rec.id)
     out["plots"] = _plots(c, rec.id)
+    out["plots_pending"] = bool(h is not None and h.plots_pending)
     out["files"] = sorted(p.name for p in d.iterdir() if p.is_file()) if d.is_dir() else []
     return clean(out)  # type: ignore[no-any-return]
 

@@ -27,7 +27,29 @@ from shipsim.scenario import Scenario
 from shipsim.web.store import RunStore
 
 _WRITE_LOCK = threading.Lock()
-"""matplotlib's pyplot is not thread-safe: result files are written one run at a time."""
+"""Result files are written one run at a time."""
+
+
+def write_plots(run_dir: str) -> list[str]:
+    """Draw a run's figure set from its stored files (runs in the plotting process, not the server's).
+
+    Reads ``metrics.json`` (the scenario) and ``timeseries.parquet`` written by ``RunResult.write``.
+    """
+    import json
+    from pathlib import Path
+
+    import pandas as pd
+
+    from shipsim import plots
+    from shipsim.scenario import Scenario
+    from shipsim.vessel import load_vessel
+
+    d = Path(run_dir)
+    scenario = Scenario.model_validate(json.loads((d / "metrics.json").read_text())["scenario"])
+    ts = pd.read_parquet(d / "timeseries.parquet")
+    outline = load_vessel(scenario.vessel).hull_outline(60)
+    files = plots.write_figures(ts, scenario.waypoint_array(), scenario.R_w, scenario.R_w_final, outline, d)
+    return [str(f) for f in files]
 
 TRACK_SPACING_S = 1.0
 """Simulated seconds between stored track/plot samples a viewer gets when it connects mid-run."""
@@ -112,6 +134,7 @@ class RunHandle:
     stop_requested: threading.Event = field(default_factory=threading.Event)
     interrupt: threading.Event = field(default_factory=threading.Event)
     thread: threading.Thread | None = None
+    plots_pending: bool = False
     subscribers: list[_Subscriber] = field(default_factory=list)
     lock: threading.Lock = field(default_factory=threading.Lock)
 
@@ -159,6 +182,7 @@ class RunManager:
         self._runs: dict[str, RunHandle] = {}
         self._lock = threading.Lock()
         self._closing = False
+        self._pool: Any = None
 
     # ---- queries ---------------------------------------------------------------------------------
     def get(self, run_id: str) -> RunHandle | None:
@@ -220,6 +244,10 @@ class RunManager:
         for h in hs:
             h.done.wait(max(0.0, deadline - time.monotonic()))
         self.store.mark_interrupted()
+        with self._lock:
+            pool, self._pool = self._pool, None
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
 
     # ---- subscription ----------------------------------------------------------------------------
     def subscribe(self, handle: RunHandle, loop: asyncio.AbstractEventLoop) -> _Subscriber:
@@ -234,6 +262,30 @@ class RunManager:
         """Drop a subscriber."""
         with handle.lock, contextlib.suppress(ValueError):
             handle.subscribers.remove(sub)
+
+    # ---- figures, drawn in another process so matplotlib does not hold this one's GIL -------------
+    def _plot_later(self, h: RunHandle, run_dir: Any) -> None:
+        with self._lock:
+            if self._closing:
+                return
+            if self._pool is None:
+                import multiprocessing
+                from concurrent.futures import ProcessPoolExecutor
+
+                self._pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+            try:
+                fut = self._pool.submit(write_plots, str(run_dir))
+            except RuntimeError:  # the pool is shutting down
+                return
+        h.plots_pending = True
+        fut.add_done_callback(lambda f: self._plotted(h, f))
+
+    def _plotted(self, h: RunHandle, fut: Any) -> None:
+        h.plots_pending = False
+        exc = fut.exception()
+        if exc is not None:
+            self.store.update(h.id, error=f"drawing the figures failed: {type(exc).__name__}: {exc}")
+        h.publish({"type": "plots", "ready": exc is None})
 
     # ---- the worker ------------------------------------------------------------------------------
     def _set(self, h: RunHandle, **fields: Any) -> None:
@@ -325,11 +377,15 @@ class RunManager:
         status = "interrupted" if interrupted else str(clean(getattr(result, "status", summary.get("status"))))
         metrics["status"] = status
         error = None
+        run_dir = self.store.run_dir(h.id)
         try:
             with _WRITE_LOCK:
-                result.write(self.store.run_dir(h.id))
+                result.write(run_dir, plots=False)
         except Exception as exc:  # the run's files could not be written; the row still says what happened
             error = f"writing results failed: {type(exc).__name__}: {exc}"
+        else:
+            if not interrupted:
+                self._plot_later(h, run_dir)
         sim_time = float((h.snapshot or {}).get("time") or 0.0)
         fields: dict[str, Any] = {"status": status, "progress": 1.0, "metrics": metrics, "sim_time": sim_time}
         if getattr(result, "seed", None) is not None:

@@ -1,0 +1,31 @@
+"""Load, bounded and on loopback: 500 status requests from 20 concurrent clients while 4 runs go, no error.
+
+The figures (latency percentiles) are printed; the bound asserted is loose (p99 under 2 s on this 2-core
+machine shared with other jobs) because the point is "no error, no stall", not a speed record.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+from test_web_api import FACTORY
+
+BENCH = Path(__file__).resolve().parents[1] / "benchmarks" / "web_load.py"
+
+
+def test_500_status_requests_from_20_clients_while_4_runs_go() -> None:
+    spec = importlib.util.spec_from_file_location("web_load", BENCH)
+    assert spec and spec.loader
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    server = "thread" if FACTORY is not None else "process"  # the stand-in run loop only exists in this process
+    res = mod.run_load(n_requests=500, n_clients=20, n_runs=4, pace=100.0, live_factory=FACTORY, server=server)
+    print(
+        f"\nload: {res['requests']} requests, {len(res['errors'])} errors, p50 {res['p50_ms']:.1f} ms, "
+        f"p90 {res['p90_ms']:.1f} ms, p99 {res['p99_ms']:.1f} ms, max {res['max_ms']:.1f} ms, "
+        f"{res['throughput_rps']:.0f} req/s; runs after the load: {res['run_status_after_load']}"
+    )
+    assert res["requests"] == 500 and res["errors"] == []
+    assert res["run_status_after_load"] == ["running"] * 4  # the runs went on during the whole load
+    assert res["p99_ms"] < 2000.0

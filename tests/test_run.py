@@ -10,7 +10,7 @@ import pytest
 
 from shipsim.metrics import PathErrorMeter
 from shipsim.results import TIMESERIES_COLUMNS, RunStatus
-from shipsim.run import Blocks, LiveRun, component_seeds, run_scenario
+from shipsim.run import LiveRun, build_autopilot, component_seeds, hull_points, run_scenario
 from shipsim.scenario import Scenario, load_scenario
 from shipsim.simulator import Simulator
 from shipsim.state import ShipState
@@ -26,8 +26,8 @@ def _python_loop(sc: Scenario, seed: int, n: int) -> np.ndarray:
     sim = Simulator(live.vessel, live.environment, dt=sc.dt, seed=wave_seed, record=False)
     ini = sc.initial
     state = sim.reset(ShipState(x=ini.x, y=ini.y, theta=ini.theta, u=ini.u, v=ini.v, r=ini.r))
-    b = Blocks(sc, live.vessel, sensor_seed)
-    meter = PathErrorMeter(b.guidance.waypoints, b.hull)
+    b = build_autopilot(sc, live.vessel, sensor_seed)  # its blocks, stepped one by one below
+    meter = PathErrorMeter(b.guidance.waypoints, hull_points(live.vessel))
     rows = []
     for k in range(n):
         true6 = np.array([state.x, state.y, state.theta, state.u, state.v, state.r])

@@ -32,29 +32,8 @@ import pandas as pd
 
 from shipsim.environment import load_environment
 from shipsim.errors import ConfigError
-from shipsim.gnc.control import (
-    AllocationParams,
-    SurgeController,
-    SurgeParams,
-    ThrustAllocation,
-    YawController,
-    YawParams,
-    allocation_step,
-    surge_step,
-    yaw_step,
-)
-from shipsim.gnc.guidance import (
-    GO_IDX,
-    GO_LEG_ANGLE,
-    GO_LEG_LENGTH,
-    GO_THETA_D,
-    GO_U_D,
-    GUIDANCE_NOUT,
-    GuidanceParams,
-    LosGuidance,
-    guidance_step,
-)
-from shipsim.gnc.navigation import FilterParams, GpsImuSensor, SensorParams, StateFilter, filter_step, sensor_step
+from shipsim.gnc.autopilot import AP_DELTA, AP_N, AP_NCMD, AP_TAU, Autopilot, autopilot_step
+from shipsim.gnc.guidance import GO_IDX, GO_THETA_D, GO_U_D, GUIDANCE_NOUT
 from shipsim.metrics import METRIC_NOUT, MO_ATE, MO_CTE, MO_WE, metric_step, summarize
 from shipsim.results import TIMESERIES_COLUMNS, RunResult, RunStatus
 from shipsim.scenario import Scenario
@@ -84,45 +63,25 @@ def component_seeds(seed: int) -> tuple[int, int]:
     )
 
 
-class Blocks:
-    """The GNC blocks of one scenario, built with the monograph's defaults and the scenario's overrides.
+def build_autopilot(scenario: Scenario, vessel: Vessel, sensor_seed: int) -> Autopilot:
+    """The scenario's autopilot: the monograph's GNC blocks with the scenario's radii, noise switch and
+    ``[autopilot]`` overrides.  The same objects serve the compiled loop (their arrays) and the node graph
+    (their ``step`` methods)."""
+    ap = scenario.autopilot
+    try:
+        return Autopilot.from_settings(
+            vessel, scenario.waypoint_array(), R_w=scenario.R_w, R_w_final=scenario.R_w_final,
+            sensor_noise=scenario.sensor_noise, seed=sensor_seed, R_los=ap.R_los, yaw_Kp=ap.yaw_Kp,
+            yaw_Kd=ap.yaw_Kd, yaw_Ki=ap.yaw_Ki, surge_phi=ap.surge_phi, surge_F=ap.surge_F,
+            wave_filter=ap.wave_filter, lowpass_filter=ap.lowpass_filter, dt=scenario.dt,
+        )
+    except ValueError as exc:  # pydantic's ValidationError is a ValueError
+        raise ConfigError(f"scenario {scenario.name!r}: autopilot settings: {exc}") from None
 
-    The same objects serve the compiled loop (their ``params_array``/``state_array``) and the node graph
-    (their ``step`` methods).
-    """
 
-    def __init__(self, scenario: Scenario, vessel: Vessel, sensor_seed: int) -> None:
-        ap = scenario.autopilot
-        g_kw: dict[str, Any] = {"R_w": scenario.R_w, "R_w_final": scenario.R_w_final}
-        if ap.R_los is not None:
-            g_kw["R_los"] = ap.R_los
-        y_kw: dict[str, Any] = {"dt": scenario.dt}
-        for key, name in (("yaw_Kp", "Kp"), ("yaw_Kd", "Kd"), ("yaw_Ki", "Ki")):
-            if getattr(ap, key) is not None:
-                y_kw[name] = getattr(ap, key)
-        s_kw: dict[str, Any] = {}
-        for key, name in (("surge_phi", "phi"), ("surge_F", "F")):
-            if getattr(ap, key) is not None:
-                s_kw[name] = getattr(ap, key)
-        try:
-            self.guidance = LosGuidance(scenario.waypoint_array(), GuidanceParams.from_vessel(vessel, **g_kw))
-            self.sensor = GpsImuSensor(SensorParams(enabled=scenario.sensor_noise), seed=sensor_seed)
-            self.filter = StateFilter(FilterParams(notch=ap.wave_filter, lowpass=ap.lowpass_filter, dt=scenario.dt))
-            self.yaw = YawController(YawParams.from_vessel(vessel, **y_kw))
-            self.surge = SurgeController(SurgeParams.from_vessel(vessel, **s_kw))
-            self.allocation = ThrustAllocation(AllocationParams.from_vessel(vessel))
-        except ValueError as exc:  # pydantic ValidationError is a ValueError
-            raise ConfigError(f"scenario {scenario.name!r}: autopilot settings: {exc}") from None
-        self.hull = np.ascontiguousarray(vessel.hull_outline(HULL_POINTS), dtype=np.float64)
-
-    def reset(self) -> None:
-        """Every block back to its initial state (the sensor's noise stream restarts from its seed)."""
-        self.guidance.reset()
-        self.sensor.reset()
-        self.filter.reset()
-        self.yaw.reset()
-        self.surge.reset()
-        self.allocation.reset()
+def hull_points(vessel: Vessel) -> np.ndarray:
+    """The hull outline the width error uses, float64[HULL_POINTS, 2] body coordinates (forward, port), m."""
+    return np.ascontiguousarray(vessel.hull_outline(HULL_POINTS), dtype=np.float64)
 
 
 @numba.njit(cache=True)
@@ -144,18 +103,17 @@ def closed_loop(
     filt6 = np.empty(6)
     gout = np.empty(GUIDANCE_NOUT)
     mout = np.empty(METRIC_NOUT)
+    cmd = np.empty(AP_NCMD)
     for i in range(n):
         k = k0 + i
         t = k * dt
         observe(st, t, vp, ep, waves, true6)
-        sensor_step(sp, ss, true6, noise[i], sensed6)
-        filter_step(fp, fs, sensed6, filt6)
-        finished = guidance_step(gp, gs, wps, filt6[0], filt6[1], filt6[2], filt6[3], filt6[4], gout)
+        finished = autopilot_step(sp, ss, fp, fs, gp, gs, wps, yp, ys, up, us, alp, als, true6, noise[i],
+                                  sensed6, filt6, gout, cmd)
         metric_step(wps, hull, true6[0], true6[1], true6[2], gout[GO_IDX], mout)
-        delta = yaw_step(yp, ys, filt6[2], filt6[5], gout[GO_THETA_D])
-        tau = surge_step(up, us, filt6[3], filt6[4], filt6[2], gout[GO_U_D], gout[GO_IDX], gout[GO_LEG_LENGTH],
-                         gout[GO_LEG_ANGLE])
-        ncmd = allocation_step(alp, als, tau, filt6[3])
+        delta = cmd[AP_DELTA]
+        ncmd = cmd[AP_N]
+        tau = cmd[AP_TAU]
         row = hist[k]
         row[0] = t
         for j in range(6):
@@ -227,7 +185,8 @@ class LiveRun:
         self.simulator = Simulator(self.vessel, self.environment, dt=scenario.dt, seed=wave_seed, record=False)
         ini = scenario.initial
         self.simulator.reset(ShipState(x=ini.x, y=ini.y, theta=ini.theta, u=ini.u, v=ini.v, r=ini.r))
-        self.blocks = Blocks(scenario, self.vessel, sensor_seed)
+        self.autopilot = build_autopilot(scenario, self.vessel, sensor_seed)
+        self.hull = hull_points(self.vessel)
         self.n_max = math.floor(scenario.time_limit_s / scenario.dt + 1e-9) + 1
         self._hist = np.full((self.n_max, NCOL), np.nan)
         self._k = 0
@@ -263,15 +222,11 @@ class LiveRun:
         if m <= 0:
             self._end(RunStatus.TIME_LIMIT, f"time limit {self.scenario.time_limit_s:g} s reached")
             return True
-        b = self.blocks
-        noise = b.sensor.rng.standard_normal((m, 6))
+        noise = self.autopilot.sensor.rng.standard_normal((m, 6))
         vp, ep, waves = self.simulator.kernel_args()
         k, code = closed_loop(
             self._k, m, self.scenario.dt, self._hist, self.simulator._x, vp, ep, waves, noise,
-            b.sensor.params_array, b.sensor.state_array, b.filter.params_array, b.filter.state_array,
-            b.guidance.params_array, b.guidance.state_array, b.guidance.waypoints,
-            b.yaw.params_array, b.yaw.state_array, b.surge.params_array, b.surge.state_array,
-            b.allocation.params_array, b.allocation.state_array, b.hull, self._bound,
+            *self.autopilot.kernel_args(), self.hull, self._bound,
         )
         self._k = int(k)
         if code != LOOP_RUNNING:
@@ -355,5 +310,8 @@ def run_scenario(
     return LiveRun(scenario, seed=seed).run(progress=progress)
 
 
-__all__ = ["Blocks", "LiveRun", "RunResult", "RunStatus", "closed_loop", "component_seeds", "run_scenario"]
+__all__ = [
+    "LiveRun", "RunResult", "RunStatus", "build_autopilot", "closed_loop", "component_seeds", "hull_points",
+    "run_scenario",
+]
 

@@ -24,16 +24,19 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numba
 import numpy as np
 import pandas as pd
 
-from shipsim.environment import load_environment
+from shipsim.environment import Environment, load_environment
 from shipsim.errors import ConfigError
 from shipsim.gnc.autopilot import AP_DELTA, AP_N, AP_NCMD, AP_TAU, Autopilot, autopilot_step
-from shipsim.gnc.guidance import GO_IDX, GO_THETA_D, GO_U_D, GUIDANCE_NOUT
+from shipsim.gnc.control import SurgeController, ThrustAllocation, YawController
+from shipsim.gnc.guidance import GO_IDX, GO_THETA_D, GO_U_D, GUIDANCE_NOUT, LosGuidance
+from shipsim.gnc.navigation import GpsImuSensor, StateFilter
 from shipsim.metrics import METRIC_NOUT, MO_ATE, MO_CTE, MO_WE, metric_step, summarize
 from shipsim.results import TIMESERIES_COLUMNS, RunResult, RunStatus
 from shipsim.scenario import Scenario
@@ -82,6 +85,72 @@ def build_autopilot(scenario: Scenario, vessel: Vessel, sensor_seed: int) -> Aut
 def hull_points(vessel: Vessel) -> np.ndarray:
     """The hull outline the width error uses, float64[HULL_POINTS, 2] body coordinates (forward, port), m."""
     return np.ascontiguousarray(vessel.hull_outline(HULL_POINTS), dtype=np.float64)
+
+
+@dataclass
+class RunBlocks:
+    """Everything one run steps: the simulator and the autopilot's blocks (the node graph wraps these)."""
+
+    scenario: Scenario
+    seed: int
+    vessel: Vessel
+    environment: Environment
+    simulator: Simulator
+    autopilot: Autopilot
+    hull: np.ndarray
+    """Hull points of the width error, float64[HULL_POINTS, 2], body frame (forward, port), m."""
+
+    @property
+    def waypoints(self) -> np.ndarray:
+        """Waypoint table float64[n, 3] (x, y, speed), the start point as row 0."""
+        return self.autopilot.guidance.waypoints
+
+    @property
+    def sensor(self) -> GpsImuSensor:
+        """GPS/IMU emulation block."""
+        return self.autopilot.sensor
+
+    @property
+    def filter(self) -> StateFilter:
+        """Wave notch + low-pass block."""
+        return self.autopilot.filter
+
+    @property
+    def guidance(self) -> LosGuidance:
+        """Waypoint manager + LOS block."""
+        return self.autopilot.guidance
+
+    @property
+    def yaw(self) -> YawController:
+        """Yaw PID block."""
+        return self.autopilot.yaw
+
+    @property
+    def surge(self) -> SurgeController:
+        """Sliding-mode surge block."""
+        return self.autopilot.surge
+
+    @property
+    def allocation(self) -> ThrustAllocation:
+        """Thrust allocation block."""
+        return self.autopilot.allocation
+
+
+def build_blocks(scenario: Scenario, seed: int | None = None) -> RunBlocks:
+    """The simulator (reset to the scenario's initial state) and the autopilot of one run, seeded from
+    ``seed`` (default: the scenario's) through :func:`component_seeds`."""
+    run_seed = int(scenario.seed if seed is None else seed)
+    if run_seed < 0:
+        raise ConfigError(f"seed: must be >= 0, got {run_seed}")
+    vessel = load_vessel(scenario.vessel)
+    environment = load_environment(scenario.environment)
+    wave_seed, sensor_seed = component_seeds(run_seed)
+    simulator = Simulator(vessel, environment, dt=scenario.dt, seed=wave_seed, record=False)
+    ini = scenario.initial
+    simulator.reset(ShipState(x=ini.x, y=ini.y, theta=ini.theta, u=ini.u, v=ini.v, r=ini.r))
+    return RunBlocks(scenario=scenario, seed=run_seed, vessel=vessel, environment=environment,
+                     simulator=simulator, autopilot=build_autopilot(scenario, vessel, sensor_seed),
+                     hull=hull_points(vessel))
 
 
 @numba.njit(cache=True)
@@ -176,17 +245,13 @@ class LiveRun:
 
     def __init__(self, scenario: Scenario, seed: int | None = None) -> None:
         self.scenario = scenario
-        self.seed = int(scenario.seed if seed is None else seed)
-        if self.seed < 0:
-            raise ConfigError(f"seed: must be >= 0, got {self.seed}")
-        self.vessel = load_vessel(scenario.vessel)
-        self.environment = load_environment(scenario.environment)
-        wave_seed, sensor_seed = component_seeds(self.seed)
-        self.simulator = Simulator(self.vessel, self.environment, dt=scenario.dt, seed=wave_seed, record=False)
-        ini = scenario.initial
-        self.simulator.reset(ShipState(x=ini.x, y=ini.y, theta=ini.theta, u=ini.u, v=ini.v, r=ini.r))
-        self.autopilot = build_autopilot(scenario, self.vessel, sensor_seed)
-        self.hull = hull_points(self.vessel)
+        self.blocks = build_blocks(scenario, seed)
+        self.seed = self.blocks.seed
+        self.vessel = self.blocks.vessel
+        self.environment = self.blocks.environment
+        self.simulator = self.blocks.simulator
+        self.autopilot = self.blocks.autopilot
+        self.hull = self.blocks.hull
         self.n_max = math.floor(scenario.time_limit_s / scenario.dt + 1e-9) + 1
         self._hist = np.full((self.n_max, NCOL), np.nan)
         self._k = 0
@@ -311,7 +376,6 @@ def run_scenario(
 
 
 __all__ = [
-    "LiveRun", "RunResult", "RunStatus", "build_autopilot", "closed_loop", "component_seeds", "hull_points",
-    "run_scenario",
+    "LiveRun", "RunBlocks", "RunResult", "RunStatus", "build_autopilot", "build_blocks", "closed_loop",
+    "component_seeds", "hull_points", "run_scenario",
 ]
-

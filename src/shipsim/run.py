@@ -289,9 +289,9 @@ class LiveRun:
             return True
         noise = self.autopilot.sensor.rng.standard_normal((m, 6))
         vp, ep, waves = self.simulator.kernel_args()
-        k, code = closed_loop(
+        k, code = closed_loop(  # type: ignore[call-arg]
             self._k, m, self.scenario.dt, self._hist, self.simulator._x, vp, ep, waves, noise,
-            *self.autopilot.kernel_args(), self.hull, self._bound,
+            *self.autopilot.kernel_args(), self.hull, self._bound,  # type: ignore[arg-type]
         )
         self._k = int(k)
         if code != LOOP_RUNNING:

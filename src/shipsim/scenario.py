@@ -30,10 +30,10 @@ class InitialState(_Model):
 
     x: Finite = 0.0
     y: Finite = 0.0
-    theta: Finite = Field(0.0, description="yaw from east counterclockwise, rad")
-    u: Finite = Field(0.0, ge=-10.0, le=15.0, description="surge velocity, m/s")
-    v: Finite = Field(0.0, ge=-5.0, le=5.0, description="sway velocity (positive to port), m/s")
-    r: Finite = Field(0.0, ge=-0.1, le=0.1, description="yaw rate (positive counterclockwise), rad/s")
+    theta: Finite = Field(default=0.0, description="yaw from east counterclockwise, rad")
+    u: Finite = Field(default=0.0, ge=-10.0, le=15.0, description="surge velocity, m/s")
+    v: Finite = Field(default=0.0, ge=-5.0, le=5.0, description="sway velocity (positive to port), m/s")
+    r: Finite = Field(default=0.0, ge=-0.1, le=0.1, description="yaw rate (positive counterclockwise), rad/s")
 
 
 class Waypoint(_Model):
@@ -47,14 +47,14 @@ class Waypoint(_Model):
 class AutopilotSettings(_Model):
     """Overrides of the GNC defaults (the monograph's values); ``None`` keeps the default."""
 
-    R_los: Finite | None = Field(None, gt=0.0, description="LOS circle radius, m (default 2 L_pp)")
-    yaw_Kp: Finite | None = Field(None, ge=0.0, description="yaw PID proportional gain, -")
-    yaw_Kd: Finite | None = Field(None, ge=0.0, description="yaw PID derivative gain, s")
-    yaw_Ki: Finite | None = Field(None, ge=0.0, description="yaw PID integral gain, 1/s")
-    surge_phi: Finite | None = Field(None, gt=0.0, description="sliding-mode boundary layer, m/s")
-    surge_F: Finite | None = Field(None, ge=0.0, description="sliding-mode uncertainty bound, m/s^2")
-    wave_filter: bool = Field(True, description="notch wave filter on")
-    lowpass_filter: bool = Field(True, description="Butterworth low-pass noise filter on")
+    R_los: Finite | None = Field(default=None, gt=0.0, description="LOS circle radius, m (default 2 L_pp)")
+    yaw_Kp: Finite | None = Field(default=None, ge=0.0, description="yaw PID proportional gain, -")
+    yaw_Kd: Finite | None = Field(default=None, ge=0.0, description="yaw PID derivative gain, s")
+    yaw_Ki: Finite | None = Field(default=None, ge=0.0, description="yaw PID integral gain, 1/s")
+    surge_phi: Finite | None = Field(default=None, gt=0.0, description="sliding-mode boundary layer, m/s")
+    surge_F: Finite | None = Field(default=None, ge=0.0, description="sliding-mode uncertainty bound, m/s^2")
+    wave_filter: bool = Field(default=True, description="notch wave filter on")
+    lowpass_filter: bool = Field(default=True, description="Butterworth low-pass noise filter on")
 
 
 class ReportedResults(_Model):
@@ -80,12 +80,12 @@ class Scenario(_Model):
     environment: str = "main"
     initial: InitialState = InitialState()
     waypoints: list[Waypoint] = Field(min_length=1)
-    R_w: Finite = Field(50.0, ge=0.0, description="acceptance radius, m")
-    R_w_final: Finite = Field(50.0, ge=0.0, description="acceptance radius of the final waypoint, m")
+    R_w: Finite = Field(default=50.0, ge=0.0, description="acceptance radius, m")
+    R_w_final: Finite = Field(default=50.0, ge=0.0, description="acceptance radius of the final waypoint, m")
     sensor_noise: bool = True
-    seed: int = Field(0, ge=0, lt=2**63)
-    time_limit_s: Finite = Field(3600.0, gt=0.0, le=86400.0)
-    dt: Finite = Field(0.1, gt=0.0, le=1.0)
+    seed: int = Field(default=0, ge=0, lt=2**63)
+    time_limit_s: Finite = Field(default=3600.0, gt=0.0, le=86400.0)
+    dt: Finite = Field(default=0.1, gt=0.0, le=1.0)
     autopilot: AutopilotSettings = AutopilotSettings()
     reported: ReportedResults | None = None
 

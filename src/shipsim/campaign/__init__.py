@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import BarColumn, Progress, TaskID, TextColumn, TimeElapsedColumn
 
 from shipsim.results import RunResult
 from shipsim.scenario import Scenario
@@ -32,7 +32,11 @@ def run_many(
     ) as bar:
         for i, s in enumerate(seeds):
             task = bar.add_task(f"{scenario.name} run {i + 1}/{len(seeds)}", total=1.0)
-            results.append(run_scenario(scenario, seed=s, progress=lambda f, t=task: bar.update(t, completed=f)))
+
+            def report(fraction: float, task: TaskID = task) -> None:
+                bar.update(task, completed=fraction)
+
+            results.append(run_scenario(scenario, seed=s, progress=report))
             bar.update(task, completed=1.0)
     return results
 

@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/shipsim demo
+	$(VENV)/bin/shipsim cases
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks

@@ -474,12 +474,17 @@ def test_websocket_streams_hello_states_and_end(client: TestClient) -> None:
         assert ws.receive_json()["type"] == "end"
 
 
-def test_bag_route(client: TestClient) -> None:
-    run_id = client.post("/runs", json={"scenario": short_case(30.0)}).json()["id"]
+def test_bag_route(client: TestClient, tmp_path: Path) -> None:
+    import io
+    import zipfile
+
+    from shipsim.record import bag_info
+
+    run_id = client.post("/runs", json={"scenario": short_case(20.0)}).json()["id"]
     _wait(client, run_id)
     r = client.get(f"/runs/{run_id}/bag")
-    assert r.status_code in (200, 404)
-    if r.status_code == 200:
-        assert r.headers["content-type"] == "application/zip"
-    else:
-        assert "bag" in r.json()["message"]
+    assert r.status_code == 200 and r.headers["content-type"] == "application/zip"
+    zipfile.ZipFile(io.BytesIO(r.content)).extractall(tmp_path / "unzipped")
+    info = bag_info(tmp_path / "unzipped" / run_id)  # rosbags reads it back
+    assert "/state" in {t.topic for t in info.topics}
+    assert client.get(f"/runs/{run_id}/bag").status_code == 200  # the second time from the stored bag

@@ -12,6 +12,7 @@ import io
 import json
 import math
 import re
+import threading
 import tomllib
 import zipfile
 from pathlib import Path
@@ -157,19 +158,20 @@ def plot(run_id: str, name: str, c: ServerContext = Depends(ctx)) -> FileRespons
     return FileResponse(c.store.run_dir(rec.id) / f"{stem}.png", media_type="image/png")
 
 
+_BAG_LOCK = threading.Lock()
+
+
 def _bag_dir(c: ServerContext, rec: RunRecord) -> Path | None:
-    d = c.store.run_dir(rec.id) / "bag"
-    if d.is_dir() and any(d.iterdir()):
-        return d
-    try:
-        from shipsim.ros.bag import write_run_bag  # type: ignore[import-not-found]
-    except ImportError:
+    """The run's bag folder, written on first request (``shipsim.record.write_bag``, in the helper process)."""
+    d = c.store.run_dir(rec.id)
+    if (d / "bag").is_dir():
+        return d / "bag"
+    if not (d / "timeseries.parquet").is_file() or not (d / "metrics.json").is_file():
         return None
-    ts = c.store.run_dir(rec.id) / "timeseries.parquet"
-    if not ts.is_file():
-        return None
-    write_run_bag(pd.read_parquet(ts), d)
-    return d
+    with _BAG_LOCK:
+        if not (d / "bag").is_dir():
+            c.manager.make_bag(d)
+    return d / "bag"
 
 
 @router.get("/runs/{run_id}/bag", tags=["runs"], summary="The run's rosbag2 bag, zipped")

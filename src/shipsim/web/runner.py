@@ -55,6 +55,38 @@ TRACK_SPACING_S = 1.0
 """Simulated seconds between stored track/plot samples a viewer gets when it connects mid-run."""
 
 
+def write_run_bag(run_dir: str) -> str:
+    """Write ``<run_dir>/bag`` (rosbag2, MCAP) from a run's stored files with ``shipsim.record.write_bag``.
+
+    Runs in the helper process.  The bag is written to ``bag.partial`` and renamed, so a half-written bag is
+    never served.
+    """
+    import json
+    import shutil
+    from pathlib import Path
+
+    import pandas as pd
+
+    from shipsim.record import write_bag
+    from shipsim.results import RunResult, RunStatus
+    from shipsim.scenario import Scenario
+
+    d = Path(run_dir)
+    meta = json.loads((d / "metrics.json").read_text())
+    scenario = Scenario.model_validate(meta["scenario"])
+    try:
+        status = RunStatus(meta.get("status"))
+    except ValueError:  # interrupted: not one of the run loop's own statuses
+        status = RunStatus.STOPPED
+    result = RunResult(scenario=scenario, seed=int(meta.get("seed") or 0), status=status, metrics={},
+                       timeseries=pd.read_parquet(d / "timeseries.parquet"))
+    partial = d / "bag.partial"
+    shutil.rmtree(partial, ignore_errors=True)
+    write_bag(result, partial)
+    partial.rename(d / "bag")
+    return str(d / "bag")
+
+
 class LiveRunLike(Protocol):
     """What the server needs of ``shipsim.run.LiveRun`` (the contract in the run module)."""
 
@@ -265,20 +297,28 @@ class RunManager:
 
     # ---- figures, drawn in another process so matplotlib does not hold this one's GIL -------------
     def _plot_later(self, h: RunHandle, run_dir: Any) -> None:
+        try:
+            fut = self._helper().submit(write_plots, str(run_dir))
+        except RuntimeError:  # the server is stopping
+            return
+        h.plots_pending = True
+        fut.add_done_callback(lambda f: self._plotted(h, f))
+
+    def _helper(self) -> Any:
+        """The helper process pool (figures, bags), started on first use."""
         with self._lock:
             if self._closing:
-                return
+                raise RuntimeError("the server is stopping")
             if self._pool is None:
                 import multiprocessing
                 from concurrent.futures import ProcessPoolExecutor
 
                 self._pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
-            try:
-                fut = self._pool.submit(write_plots, str(run_dir))
-            except RuntimeError:  # the pool is shutting down
-                return
-        h.plots_pending = True
-        fut.add_done_callback(lambda f: self._plotted(h, f))
+            return self._pool
+
+    def make_bag(self, run_dir: Any, timeout_s: float = 300.0) -> str:
+        """Write a run's bag in the helper process and wait for it; returns its folder."""
+        return str(self._helper().submit(write_run_bag, str(run_dir)).result(timeout=timeout_s))
 
     def _plotted(self, h: RunHandle, fut: Any) -> None:
         h.plots_pending = False

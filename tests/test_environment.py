@@ -1,0 +1,108 @@
+"""Environment files, directions, the JONSWAP spectrum and the wave components."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from shipsim.environment import builtin_environments, environment_from_dict, load_environment
+from shipsim.environment.waves import (
+    NW,
+    W_AMP,
+    W_K,
+    W_OMEGA,
+    W_PHASE,
+    drift_sum,
+    hull_tables,
+    jonswap,
+    wave_components,
+)
+from shipsim.errors import ConfigError, UnknownNameError
+
+
+def test_builtins() -> None:
+    assert builtin_environments() == ["calm", "case11", "main"]
+
+
+def test_main_and_case11_match_the_monograph() -> None:
+    """Oracle: shared/reference/seed_cases.json environments (all 'toward', from east counterclockwise)."""
+    m = load_environment("main")
+    assert (m.waves.height, m.waves.period) == (2.0, 12.0)
+    assert m.waves.direction == pytest.approx(math.radians(225))
+    assert m.wind.speed == 8.74
+    assert m.wind.direction == pytest.approx(math.radians(210))
+    assert m.current.speed == 1.0
+    assert m.current.direction == pytest.approx(math.radians(330))
+    assert m.wave_peak_frequency == pytest.approx(2 * math.pi / 12)
+    c = load_environment("case11")
+    assert (c.waves.height, c.waves.period, c.wind.speed, c.current.speed) == (2.5, 12.0, 10.0, 1.0)
+    assert c.current.direction == pytest.approx(math.radians(280))
+    calm = load_environment("calm")
+    assert calm.is_calm
+    assert calm.wave_peak_frequency == 0.0
+
+
+def test_from_deg_is_nautical() -> None:
+    """A wind from north (from_deg 0) blows toward south: 270 deg from east CCW; from east -> toward west."""
+    e = environment_from_dict({"wind": {"speed": 5.0, "from_deg": 0.0}, "current": {"speed": 1.0, "from_deg": 90.0}})
+    assert e.wind.direction == pytest.approx(math.radians(270))
+    assert e.current.direction == pytest.approx(math.radians(180))
+
+
+def test_direction_keys_are_exclusive_and_unknown_keys_rejected() -> None:
+    with pytest.raises(ConfigError, match="either toward_deg"):
+        environment_from_dict({"wind": {"speed": 5.0, "from_deg": 0.0, "toward_deg": 10.0}})
+    with pytest.raises(ConfigError, match=r"wind\.direction_deg"):
+        environment_from_dict({"wind": {"speed": 5.0, "direction_deg": 0.0}})
+    with pytest.raises(ConfigError, match=r"waves\.height: Input should be greater than or equal to 0"):
+        environment_from_dict({"waves": {"height": -1.0}})
+    with pytest.raises(ConfigError, match="tide"):
+        environment_from_dict({"tide": {}})
+    with pytest.raises(UnknownNameError, match="calm, case11, main"):
+        load_environment("storm")
+
+
+def test_jonswap_integrates_to_hs() -> None:
+    """Closed form: m0 = int S dw = H_s^2 / 16 (the (1 - 0.287 ln gamma) normalisation is good to ~1 %)."""
+    w = np.linspace(0.05, 6.0, 200001)
+    for hs, tp, g in ((2.0, 12.0, 3.3), (2.5, 8.0, 1.0), (4.0, 14.0, 5.0)):
+        s = jonswap(w, hs, tp, g)
+        m0 = float(np.sum(s) * (w[1] - w[0]))
+        assert m0 == pytest.approx(hs**2 / 16, rel=0.02)
+        assert w[np.argmax(s)] == pytest.approx(2 * math.pi / tp, rel=1e-3)
+
+
+def test_components_are_seeded_and_exact_in_hs() -> None:
+    """Same seed -> identical components; 4 sqrt(sum A^2 / 2) = H_s exactly; deep-water dispersion k = w^2/g."""
+    waves = load_environment("main").waves
+    a = wave_components(waves, 7)
+    b = wave_components(waves, 7)
+    c = wave_components(waves, 8)
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a[:, W_PHASE], c[:, W_PHASE])
+    assert a.shape == (waves.components, NW)
+    assert 4 * math.sqrt(0.5 * float(np.sum(a[:, W_AMP] ** 2))) == pytest.approx(2.0, rel=1e-12)
+    assert np.allclose(a[:, W_K], a[:, W_OMEGA] ** 2 / 9.80665)
+    assert np.all(np.diff(a[:, W_OMEGA]) > 0)
+    assert wave_components(load_environment("calm").waves, 0).shape == (0, NW)
+
+
+def test_hull_tables_long_wave_limit() -> None:
+    """Closed form: as kL -> 0 the ship follows the water (sinc -> 1) and the yaw factor -> k cos(chi)."""
+    comps = np.array([[0.05, 0.05**2 / 9.80665, 1.0, 0.0]])
+    t = hull_tables(comps, 10.0)
+    k = comps[0, 1]
+    n = (t.shape[1] - NW) // 2
+    assert np.allclose(t[0, NW:NW + n], 1.0, atol=1e-9)
+    assert np.allclose(t[0, NW + n:], k * np.linspace(-1, 1, n), rtol=1e-6)
+
+
+def test_drift_sum_closed_form() -> None:
+    """Closed form: S = sum A^2 (1 - exp(-2 k d)); -> sum A^2 for a deep draft."""
+    comps = wave_components(load_environment("main").waves, 0)
+    deep = drift_sum(comps, 1e6)
+    assert deep == pytest.approx(float(np.sum(comps[:, W_AMP] ** 2)))
+    assert deep == pytest.approx(2.0**2 / 8)
+    assert 0 < drift_sum(comps, 8.5) < deep

@@ -44,12 +44,10 @@ def test_viewer_drag_start_case3_watch_and_end(tmp_path: Path) -> None:
     if not CHROMIUM.exists():
         pytest.skip("Debian chromium missing: `make browser` installs it")
     sync_api = pytest.importorskip("playwright.sync_api")
-    from test_web_api import FACTORY
-
     settings = ServerSettings(port=0, data_dir=tmp_path / "data", pace=60.0)
     ARTIFACTS.mkdir(exist_ok=True)
     shot = ARTIFACTS / "viewer_e2e.png"
-    with serve_in_thread(settings, live_factory=FACTORY) as base, sync_api.sync_playwright() as pw:
+    with serve_in_thread(settings, live_factory=None) as base, sync_api.sync_playwright() as pw:
         browser = pw.chromium.launch_persistent_context(
             str(tmp_path / "chromium-profile"), executable_path=str(CHROMIUM), headless=True, args=FLAGS,
             viewport={"width": 1400, "height": 860},
@@ -72,7 +70,7 @@ def test_viewer_drag_start_case3_watch_and_end(tmp_path: Path) -> None:
             after = page.evaluate("window.shipsimViewer.state.scenario.waypoints[1]")
             assert after["x"] > before["x"] + 10 and after["y"] < before["y"] - 1, (before, after)
             assert "wp 2" in (page.text_content("#p-selected") or "")
-            page.fill("#pace", "60")
+            page.fill("#pace", "150")
             page.click("#btn-start")
             page.wait_for_function("window.shipsimViewer.state.stateCount >= 3", timeout=60_000)
             first = _panel(page)
@@ -89,6 +87,8 @@ def test_viewer_drag_start_case3_watch_and_end(tmp_path: Path) -> None:
             wp = run["scenario"]["waypoints"][1]
             assert (wp["x"], wp["y"]) == (after["x"], after["y"])  # start used the dragged position
             assert len(page.evaluate("window.shipsimViewer.state.track")) >= 2
+            page.wait_for_function("window.shipsimViewer.state.snap.time > 450", timeout=60_000)  # mid-path
+            time.sleep(0.2)
             page.screenshot(path=str(shot))
             page.click("#btn-end")
             page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)

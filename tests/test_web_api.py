@@ -8,92 +8,19 @@ bad inputs; no numerical tolerance is involved (the run loop's numbers are teste
 from __future__ import annotations
 
 import json
-import math
 import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pandas as pd
 import pytest
 from fastapi.testclient import TestClient
 
-from shipsim.results import TIMESERIES_COLUMNS, RunResult, RunStatus
+from shipsim.results import TIMESERIES_COLUMNS
+from shipsim.run import LiveRun
 from shipsim.scenario import Scenario
 from shipsim.web import ServerSettings, create_app
-
-# ---- a small stand-in of shipsim.run.LiveRun (the contract in the run module), until it lands ----------
-
-
-class FakeLiveRun:
-    """Kinematic stand-in: the ship heads for the next waypoint at its speed; same methods as LiveRun."""
-
-    def __init__(self, scenario: Scenario, seed: int | None = None) -> None:
-        self.sc = scenario
-        self.seed = scenario.seed if seed is None else seed
-        i = scenario.initial
-        self.t, self.x, self.y, self.theta, self.u = 0.0, i.x, i.y, i.theta, max(i.u, 1.0)
-        self.k = 0
-        self.rows: list[dict[str, float]] = []
-        self.status = RunStatus.RUNNING
-
-    def advance(self, n_steps: int) -> bool:
-        sc = self.sc
-        for _ in range(n_steps):
-            if self.status != RunStatus.RUNNING:
-                return True
-            w = sc.waypoints[self.k]
-            d = math.hypot(w.x - self.x, w.y - self.y)
-            radius = sc.R_w_final if self.k == len(sc.waypoints) - 1 else sc.R_w
-            if d <= max(radius, 1.0):
-                self.k += 1
-                if self.k == len(sc.waypoints):
-                    self.status = RunStatus.FINISHED
-                    return True
-                continue
-            self.theta = math.atan2(w.y - self.y, w.x - self.x) % (2 * math.pi)
-            self.u = w.speed
-            self.x += self.u * math.cos(self.theta) * sc.dt
-            self.y += self.u * math.sin(self.theta) * sc.dt
-            self.t += sc.dt
-            self.rows.append(self.snapshot())
-            if self.t >= sc.time_limit_s:
-                self.status = RunStatus.TIME_LIMIT
-                return True
-        return False
-
-    def snapshot(self) -> dict[str, Any]:
-        return {"time": self.t, "x": self.x, "y": self.y, "theta": self.theta, "u": self.u, "v": 0.0, "r": 0.0,
-                "rudder": 0.01, "propeller": 1.0, "waypoint": self.k + 1, "cte": 0.5, "status": self.status.value}
-
-    def stop(self) -> None:
-        if self.status == RunStatus.RUNNING:
-            self.status = RunStatus.STOPPED
-
-    @property
-    def progress(self) -> float:
-        return 1.0 if self.status != RunStatus.RUNNING else min(1.0, self.t / self.sc.time_limit_s)
-
-    def result(self) -> RunResult:
-        df = pd.DataFrame(self.rows or [self.snapshot()])
-        for c in TIMESERIES_COLUMNS:
-            if c not in df:
-                base = c.split("_")[0]
-                df[c] = df.get(base, 0.0)
-        df = df[list(TIMESERIES_COLUMNS)].astype(float)
-        metrics = {"cte_mean": 0.5, "cte_max": 0.5, "we_mean": 1.0, "we_max": 1.0,
-                   "reached_final": self.status == RunStatus.FINISHED, "finish_time_s": self.t,
-                   "along_track_error": 0.0}
-        return RunResult(scenario=self.sc, seed=self.seed, status=self.status, metrics=metrics, timeseries=df)
-
-
-try:  # the real run loop once it has landed
-    from shipsim.run import LiveRun as _Real  # noqa: F401
-
-    FACTORY: Any = None
-except ImportError:
-    FACTORY = FakeLiveRun
 
 # ---- the monograph's exact request bodies (figures 34 and 35) ------------------------------------------
 
@@ -105,7 +32,7 @@ FIG35 = {
 }
 
 
-def _client(tmp_path: Path, factory: Any = FACTORY, **kw: Any) -> TestClient:
+def _client(tmp_path: Path, factory: Any = None, **kw: Any) -> TestClient:
     kw.setdefault("data_dir", tmp_path / "data")
     kw.setdefault("pace", 0.0)
     return TestClient(create_app(ServerSettings(**kw), live_factory=factory))
@@ -275,7 +202,7 @@ def test_start_answers_500_when_the_run_cannot_be_built(tmp_path: Path) -> None:
 def test_start_answers_504_when_the_run_does_not_start_in_time(tmp_path: Path) -> None:
     def slow(scenario: Scenario, seed: int | None) -> Any:
         time.sleep(1.0)
-        return (FACTORY or FakeLiveRun)(scenario, seed)
+        return LiveRun(scenario, seed)
 
     with _client(tmp_path, factory=slow, start_timeout_s=0.2) as c:
         r = c.get("/start")

@@ -9,8 +9,6 @@ from __future__ import annotations
 import importlib.util
 from pathlib import Path
 
-from test_web_api import FACTORY
-
 BENCH = Path(__file__).resolve().parents[1] / "benchmarks" / "web_load.py"
 
 
@@ -19,8 +17,7 @@ def test_500_status_requests_from_20_clients_while_4_runs_go() -> None:
     assert spec and spec.loader
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    server = "thread" if FACTORY is not None else "process"  # the stand-in run loop only exists in this process
-    res = mod.run_load(n_requests=500, n_clients=20, n_runs=4, pace=100.0, live_factory=FACTORY, server=server)
+    res = mod.run_load(n_requests=500, n_clients=20, n_runs=4, pace=100.0, server="process")
     print(
         f"\nload: {res['requests']} requests, {len(res['errors'])} errors, p50 {res['p50_ms']:.1f} ms, "
         f"p90 {res['p90_ms']:.1f} ms, p99 {res['p99_ms']:.1f} ms, max {res['max_ms']:.1f} ms, "

@@ -30,6 +30,26 @@ pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
 
 
+def _loopback_only(page: Any, blocked: list[str]) -> None:
+    """Abort every request that is not to this machine (map tiles, anything else): the test stays offline."""
+
+    def handle(route: Any) -> None:
+        host = route.request.url.split("/")[2].split(":")[0]
+        if host in ("127.0.0.1", "localhost"):
+            route.continue_()
+        else:
+            blocked.append(route.request.url)
+            route.abort()
+
+    page.route("**/*", handle)
+
+
+def _launch(pw: Any, profile: Path) -> Any:
+    return pw.chromium.launch_persistent_context(
+        str(profile), executable_path=str(CHROMIUM), headless=True, args=FLAGS, viewport={"width": 1400, "height": 860}
+    )
+
+
 def _get(url: str) -> Any:
     with urllib.request.urlopen(url, timeout=10) as r:  # loopback only
         return json.loads(r.read())
@@ -48,12 +68,11 @@ def test_viewer_drag_start_case3_watch_and_end(tmp_path: Path) -> None:
     ARTIFACTS.mkdir(exist_ok=True)
     shot = ARTIFACTS / "viewer_e2e.png"
     with serve_in_thread(settings, live_factory=None) as base, sync_api.sync_playwright() as pw:
-        browser = pw.chromium.launch_persistent_context(
-            str(tmp_path / "chromium-profile"), executable_path=str(CHROMIUM), headless=True, args=FLAGS,
-            viewport={"width": 1400, "height": 860},
-        )
+        browser = _launch(pw, tmp_path / "chromium-profile")
         try:
             page = browser.pages[0] if browser.pages else browser.new_page()
+            blocked: list[str] = []
+            _loopback_only(page, blocked)
             errors: list[str] = []
             page.on("pageerror", lambda e: errors.append(str(e)))
             page.goto(base + "/", wait_until="load")
@@ -94,6 +113,44 @@ def test_viewer_drag_start_case3_watch_and_end(tmp_path: Path) -> None:
             page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)
             assert _get(f"{base}/runs/{run_id}")["status"] == "stopped"
             assert not errors, errors
+            assert not blocked, blocked  # the page asked for nothing outside this server
         finally:
             browser.close()
     assert shot.stat().st_size > 10_000
+
+
+def test_viewer_upload_and_map_mode_offline(tmp_path: Path) -> None:
+    """Upload a scenario file, tick the map (tiles unreachable: blocked here), run it: the scene is still drawn."""
+    if not CHROMIUM.exists():
+        pytest.skip("Debian chromium missing: `make browser` installs it")
+    sync_api = pytest.importorskip("playwright.sync_api")
+    from shipsim.resources import resolve
+
+    settings = ServerSettings(port=0, data_dir=tmp_path / "data", pace=200.0)
+    with serve_in_thread(settings) as base, sync_api.sync_playwright() as pw:
+        browser = _launch(pw, tmp_path / "chromium-profile")
+        try:
+            page = browser.pages[0] if browser.pages else browser.new_page()
+            blocked: list[str] = []
+            _loopback_only(page, blocked)
+            errors: list[str] = []
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(base + "/", wait_until="load")
+            page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+            page.set_input_files("#upload", str(resolve("cases", "case08")))
+            page.wait_for_function("(window.shipsimViewer.state.scenario || {}).name === 'case08'")
+            assert page.eval_on_selector("#case-select", "e => e.value") == ""
+            if page.is_enabled("#map-toggle"):  # leaflet copied in by `make web`
+                page.check("#map-toggle")
+                page.wait_for_selector("#map.on .leaflet-tile-pane", state="attached", timeout=10_000)
+            page.click("#btn-start")
+            page.wait_for_function("window.shipsimViewer.state.stateCount >= 3", timeout=60_000)
+            wp = page.evaluate("window.shipsimViewer.waypointScreen(1)")
+            assert 0 < wp[0] < 1400 and 0 < wp[1] < 860  # the scene is placed inside the view
+            page.click("#btn-end")
+            page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)
+            page.screenshot(path=str(ARTIFACTS / "viewer_upload_map.png"))
+            assert not errors, errors
+            assert all("tile.openstreetmap.org" in u for u in blocked), blocked  # only tiles left the page
+        finally:
+            browser.close()

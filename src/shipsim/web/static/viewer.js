@@ -198,7 +198,7 @@
     ctx2d.setLineDash([5, 4]);
     for (let i = 1; i < pts.length; i++) {
       const R = i === pts.length - 1 ? sc.R_w_final : sc.R_w;
-      if (R > 0) circle(pts[i][0], pts[i][1], R * k, null, "rgba(255, 220, 0, 0.7)");
+      if (R > 0) circle(pts[i][0], pts[i][1], R * k, null, S.mapOn ? "#b36b00" : "rgba(255, 220, 0, 0.7)");
     }
     ctx2d.setLineDash([]);
     // path lines
@@ -333,6 +333,11 @@
     const isJson = file.name.toLowerCase().endsWith(".json");
     try {
       const r = await api("/scenarios/check", { method: "POST", body: text, headers: { "Content-Type": isJson ? "application/json" : "application/toml" } });
+      const sel = $("case-select");
+      let opt = sel.querySelector("option[value='']");
+      if (!opt) { opt = document.createElement("option"); opt.value = ""; sel.insertBefore(opt, sel.firstChild); }
+      opt.textContent = `(${file.name})`;
+      sel.value = "";
       await setScenario(r.scenario, file.name);
     } catch (e) { setStatus(`${file.name}: ${e.message || e}`, true); }
   }
@@ -382,6 +387,7 @@
       S.scenario = m.scenario || S.scenario;
       if (!S.vessel || S.vessel.name !== S.scenario.vessel) S.vessel = await api(`/vessels/${encodeURIComponent(S.scenario.vessel)}`);
       S.run.status = m.run.status;
+      S.run.pace = m.run.pace;
       const h = m.history || {};
       S.track = (h.x || []).map((x, i) => [x, h.y[i]]);
       S.series = { time: h.time || [], cte: h.cte || [], rudder: h.rudder || [], propeller: h.propeller || [] };
@@ -391,6 +397,9 @@
     } else if (m.type === "state") {
       S.snap = m;
       S.stateCount += 1;
+      if (S.run.status !== "running") {
+        setStatus(`run ${S.run.id}: running ` + (S.run.pace ? `at ${S.run.pace}x real time` : "in fast time"));
+      }
       S.run.status = "running";
       const last = S.track[S.track.length - 1];
       if (!last || Math.hypot(m.x - last[0], m.y - last[1]) > 0.5) S.track.push([m.x, m.y]);
@@ -528,7 +537,7 @@
       }
       const initial = qs.get("case") || (cases.some((c) => c.name === "case03") ? "case03" : cases[0].name);
       sel.value = initial;
-      sel.addEventListener("change", () => loadCase(sel.value));
+      sel.addEventListener("change", () => { if (sel.value) loadCase(sel.value); });
       $("upload").addEventListener("change", (ev) => { if (ev.target.files.length) upload(ev.target.files[0]); });
       $("btn-start").addEventListener("click", () => start(S.scenario));
       $("btn-end").addEventListener("click", end);

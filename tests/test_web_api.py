@@ -248,11 +248,17 @@ def test_runs_lifecycle_files_and_persistence(tmp_path: Path) -> None:
 
 def test_a_server_stop_marks_active_runs_interrupted(tmp_path: Path) -> None:
     with _client(tmp_path) as c:
-        run_id = c.post("/runs", json={"case": "case03", "pace": 1.0}).json()["id"]
+        run_id = c.post("/runs", json={"case": "case03", "pace": 50.0}).json()["id"]
         _wait(c, run_id, until=("running",))
+        time.sleep(0.3)
     with _client(tmp_path) as c:
         run = c.get(f"/runs/{run_id}").json()
         assert run["status"] == "interrupted" and "stopped" in run["error"]
+        assert run["progress"] == 1.0 and run["sim_time"] > 0
+        assert "timeseries.parquet" in run["files"]  # what it computed is kept
+        assert "path" in run["plots"]  # not drawn at the stop: drawn on request
+        png = c.get(f"/runs/{run_id}/plots/path")
+        assert png.status_code == 200 and png.content[:4] == b"\x89PNG"
 
 
 def test_runs_side_by_side_and_one_after_another(client: TestClient) -> None:

@@ -22,6 +22,7 @@ import pandas as pd
 from fastapi import APIRouter, Depends, HTTPException, Query, Request
 from fastapi.responses import FileResponse, JSONResponse, Response
 
+from shipsim.plots import FIGURES
 from shipsim.web import catalog
 from shipsim.web.context import ServerContext, ctx
 from shipsim.web.errors import FieldError
@@ -48,8 +49,15 @@ def _record(c: ServerContext, run_id: str) -> RunRecord:
 
 
 def _plots(c: ServerContext, run_id: str) -> list[str]:
+    """The figures of a run: those drawn, or the whole set when its stored files allow drawing them."""
     d = c.store.run_dir(run_id)
-    return sorted(p.stem for p in d.glob("*.png")) if d.is_dir() else []
+    if not d.is_dir():
+        return []
+    drawn = sorted(p.stem for p in d.glob("*.png"))
+    h = c.manager.get(run_id)
+    if not drawn and (d / "timeseries.parquet").is_file() and (h is None or not (h.active or h.plots_pending)):
+        return list(FIGURES)  # drawn on first request (a server stop came before the helper drew them)
+    return drawn
 
 
 def run_view(c: ServerContext, rec: RunRecord) -> dict[str, Any]:
@@ -155,10 +163,16 @@ def plot(run_id: str, name: str, c: ServerContext = Depends(ctx)) -> FileRespons
     stem = name.removesuffix(".png")
     if stem not in _plots(c, rec.id):
         raise _not_found("plot", name)
-    return FileResponse(c.store.run_dir(rec.id) / f"{stem}.png", media_type="image/png")
+    path = c.store.run_dir(rec.id) / f"{stem}.png"
+    if not path.is_file():
+        with _BAG_LOCK:
+            if not path.is_file():
+                c.manager.draw_plots(c.store.run_dir(rec.id))
+    return FileResponse(path, media_type="image/png")
 
 
 _BAG_LOCK = threading.Lock()
+"""One on-demand bag or figure set at a time."""
 
 
 def _bag_dir(c: ServerContext, rec: RunRecord) -> Path | None:

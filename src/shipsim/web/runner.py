@@ -320,6 +320,10 @@ class RunManager:
         """Write a run's bag in the helper process and wait for it; returns its folder."""
         return str(self._helper().submit(write_run_bag, str(run_dir)).result(timeout=timeout_s))
 
+    def draw_plots(self, run_dir: Any, timeout_s: float = 300.0) -> list[str]:
+        """Draw a run's figures in the helper process and wait for them."""
+        return list(self._helper().submit(write_plots, str(run_dir)).result(timeout=timeout_s))
+
     def _plotted(self, h: RunHandle, fut: Any) -> None:
         h.plots_pending = False
         exc = fut.exception()

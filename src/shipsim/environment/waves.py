@@ -130,7 +130,7 @@ def drift_loads(c: float, s: float, s_drift: float, rho: float, length: float, b
     return f * beam * c * abs(c), f * length * s * abs(s)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath={"contract", "reassoc"})
 def wf_motion(
     x: float, y: float, theta: float, xdot: float, ydot: float, t: float, mu: float, length: float,
     waves: np.ndarray,
@@ -138,35 +138,51 @@ def wf_motion(
     """First-order WF motion of a ship at LF pose (x, y, theta) moving at (xdot, ydot) over ground, time t.
 
     ``mu``: wave travel direction (rad from east CCW).  Returns the body-frame WF surge, sway (port), yaw (CCW)
-    displacements (m, m, rad) and their rates (m/s, m/s, rad/s).  No allocation.
+    displacements (m, m, rad) and their rates (m/s, m/s, rad/s).  No allocation.  Compiled with the
+    reassociation and contraction fast-math flags only (so the component sum vectorises; no NaN/inf
+    assumptions): results are bit-for-bit reproducible on one machine, and may differ in the last bits on a CPU
+    with other vector instructions.
     """
     chi = mu - theta
     schi, cchi = sincos(chi)
     sm, cm = sincos(mu)
     s_w = x * cm + y * sm
     v_w = xdot * cm + ydot * sm
-    sx = 0.0
-    sy = 0.0
-    sp = 0.0
-    vx = 0.0
-    vy = 0.0
-    vpsi = 0.0
     tabulated = waves.shape[1] >= NW + 2 * N_TABLE
     fj = (cchi + 1.0) * 0.5 * (N_TABLE - 1)
     j = min(max(int(fj), 0), N_TABLE - 2)
     fr = fj - j
     j0 = NW + j
     j1 = NW + N_TABLE + j
-    for i in range(waves.shape[0]):
-        w = waves[i, W_OMEGA]
-        k = waves[i, W_K]
-        amp = waves[i, W_AMP]
-        p = k * s_w - w * t + waves[i, W_PHASE]
-        we = w - k * v_w
-        if tabulated:
+    # sums over the components of A sinc(b) sin(p), A sinc(b) w_e cos(p), A a G(b) cos(p), A a G(b) w_e sin(p)
+    s_sin = 0.0
+    s_cos_we = 0.0
+    y_cos = 0.0
+    y_sin_we = 0.0
+    n = waves.shape[0]
+    if tabulated:  # the hot path: its own loop, without branches, so that it vectorises
+        for i in range(n):
+            w = waves[i, W_OMEGA]
+            k = waves[i, W_K]
+            amp = waves[i, W_AMP]
+            p = k * s_w - w * t + waves[i, W_PHASE]
+            we = w - k * v_w
             sinc = waves[i, j0] + fr * (waves[i, j0 + 1] - waves[i, j0])
             ag = waves[i, j1] + fr * (waves[i, j1 + 1] - waves[i, j1])
-        else:
+            spp, cpp = sincos(p)
+            h = amp * sinc
+            hy = amp * ag
+            s_sin += h * spp
+            s_cos_we += h * we * cpp
+            y_cos += hy * cpp
+            y_sin_we += hy * we * spp
+    else:
+        for i in range(n):
+            w = waves[i, W_OMEGA]
+            k = waves[i, W_K]
+            amp = waves[i, W_AMP]
+            p = k * s_w - w * t + waves[i, W_PHASE]
+            we = w - k * v_w
             a = k * cchi
             b = 0.5 * a * length
             if abs(b) < 0.05:  # series: sinc = 1 - b^2/6 + b^4/120, G = 1 - b^2/10 + b^4/280
@@ -177,13 +193,17 @@ def wf_motion(
                 sb, cb = sincos(b)
                 sinc = sb / b
                 ag = a * 3.0 * (sb - b * cb) / (b * b * b)
-        spp, cpp = sincos(p)
-        h = amp * sinc
-        sx -= h * cchi * spp
-        sy -= h * schi * spp
-        vx += h * cchi * we * cpp
-        vy += h * schi * we * cpp
-        hy = amp * schi * ag
-        sp -= hy * cpp
-        vpsi -= hy * we * spp
+            spp, cpp = sincos(p)
+            h = amp * sinc
+            hy = amp * ag
+            s_sin += h * spp
+            s_cos_we += h * we * cpp
+            y_cos += hy * cpp
+            y_sin_we += hy * we * spp
+    sx = -cchi * s_sin
+    sy = -schi * s_sin
+    vx = cchi * s_cos_we
+    vy = schi * s_cos_we
+    sp = -schi * y_cos
+    vpsi = -schi * y_sin_we
     return sx, sy, sp, vx, vy, vpsi

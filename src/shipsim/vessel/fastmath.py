@@ -5,13 +5,14 @@ from __future__ import annotations
 import math
 
 import numba
+import numpy as np
 
 _PIO2_HI = 1.5707963267341256  # pi/2 split for Cody-Waite range reduction (hi has 33 significant bits)
 _PIO2_LO = 6.077100506506192e-11
 _TWO_OVER_PI = 0.6366197723675814
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def sincos(p: float) -> tuple[float, float]:
     """(sin p, cos p) by Cody-Waite reduction to [-pi/4, pi/4] and Taylor polynomials (abs. error < 1e-11).
 
@@ -25,11 +26,10 @@ def sincos(p: float) -> tuple[float, float]:
         1.0 / 362880.0 + r2 * (-1.0 / 39916800.0))))))
     c = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40320.0 + r2 * (
         -1.0 / 3628800.0 + r2 * (1.0 / 479001600.0))))))
-    quadrant = int(q) & 3
-    if quadrant == 0:
-        return s, c
-    if quadrant == 1:
-        return c, -s
-    if quadrant == 2:
-        return -s, -c
-    return -c, s
+    # quadrant without branches (so loops that call this can be vectorised):
+    # q mod 4 = 0: (s, c); 1: (c, -s); 2: (-s, -c); 3: (-c, s)
+    qi = np.int64(q)
+    odd = qi & 1
+    sign_s = 1.0 - 2.0 * ((qi >> 1) & 1)
+    sign_c = 1.0 - 2.0 * (((qi + 1) >> 1) & 1)
+    return sign_s * (c if odd else s), sign_c * (s if odd else c)

@@ -106,3 +106,27 @@ def test_drift_sum_closed_form() -> None:
     assert deep == pytest.approx(float(np.sum(comps[:, W_AMP] ** 2)))
     assert deep == pytest.approx(2.0**2 / 8)
     assert 0 < drift_sum(comps, 8.5) < deep
+
+
+def test_blendermann_closed_forms() -> None:
+    """Blendermann (1994) at gamma = 0, 90, 180 deg (D = 1 there): X = -q CDl_AF A_F, Y = -+q CDt A_L,
+    N = Y (s_L + 0.18 pi/2 L) for head wind side components; loaded-tanker coefficients of the vessel file."""
+    from shipsim.environment.wind import wind_loads
+    from shipsim.vessel import load_vessel
+    from shipsim.vessel.mmg import pack_vessel
+
+    v = load_vessel("tanker_l186")
+    vp = pack_vessel(v)
+    w = v.windage
+    q = 0.5 * 1.224 * 10.0**2
+    x, y, n = wind_loads(-10.0, 0.0, 1.224, vp)  # head wind (air moves aft relative to the ship)
+    assert x == pytest.approx(-q * w.CDl_AF_bow * w.frontal_area)
+    assert y == pytest.approx(0.0, abs=1e-9) and n == pytest.approx(0.0, abs=1e-6)
+    x, y, n = wind_loads(10.0, 0.0, 1.224, vp)  # following wind
+    assert x == pytest.approx(q * w.CDl_AF_stern * w.frontal_area)
+    x, y, n = wind_loads(0.0, -10.0, 1.224, vp)  # beam wind from port: pushed to starboard
+    assert x == pytest.approx(0.0, abs=1e-6)
+    assert y == pytest.approx(-q * w.CDt * w.lateral_area)
+    assert n == pytest.approx(y * w.centroid_x)
+    _, y45, n45 = wind_loads(-10.0 / math.sqrt(2), -10.0 / math.sqrt(2), 1.224, vp)  # from port bow
+    assert y45 < 0 and n45 / y45 > w.centroid_x  # centre of pressure forward of the centroid

@@ -399,6 +399,15 @@ class Simulator:
         )
 
     @property
+    def lf_array(self) -> np.ndarray:
+        """The live packed LF state float64[8] (:mod:`shipsim.state` layout) that :func:`advance` updates in place.
+
+        For compiled loops that drive this simulator's state directly (e.g. :mod:`shipsim.run`); writing to it
+        bypasses the checks of :meth:`set_lf_state`.
+        """
+        return self._x
+
+    @property
     def lf_state(self) -> ShipState:
         """The low-frequency manoeuvring state at :attr:`time`."""
         return ShipState.from_array(self._x, self._time)

@@ -20,6 +20,7 @@ from shipsim.web.background import serve_in_thread
 
 CHROMIUM = Path("/usr/bin/chromium")
 ARTIFACTS = Path(__file__).resolve().parents[1] / "test-artifacts"
+STATIC = Path(__file__).resolve().parents[1] / "src" / "shipsim" / "web" / "static"
 FLAGS = [
     "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
@@ -150,6 +151,10 @@ def test_viewer_upload_and_map_mode_offline(tmp_path: Path) -> None:
             page.click("#btn-end")
             page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)
             page.screenshot(path=str(ARTIFACTS / "viewer_upload_map.png"))
+            if (STATIC / "vendor" / "swagger-ui").is_dir():  # the OpenAPI pages render from local assets
+                page.goto(base + "/docs", wait_until="load")
+                page.wait_for_selector(".opblock-summary-path", timeout=30_000)
+                assert "/initialCondition" in (page.text_content(".swagger-ui") or "")
             assert not errors, errors
             assert all("tile.openstreetmap.org" in u for u in blocked), blocked  # only tiles left the page
         finally:

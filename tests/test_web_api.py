@@ -356,7 +356,9 @@ def test_catalogue_docs_and_page(client: TestClient) -> None:
     assert 9.0 < v["speed_max"] < 12.0
     assert client.get("/vessels/..%2F..%2Fetc").status_code == 404
     assert {"main", "case11"} <= set(client.get("/environments").json())
-    assert client.get("/docs").status_code == 200
+    docs = client.get("/docs")
+    assert docs.status_code == 200 and "openapi.json" in docs.text
+    assert "cdn" not in docs.text.lower() and "https://" not in docs.text  # nothing from a CDN
     paths = client.get("/openapi.json").json()["paths"]
     for p in ("/initialCondition", "/waypoints", "/start", "/end", "/shutdown", "/runs", "/runs/{run_id}",
               "/runs/{run_id}/timeseries", "/runs/{run_id}/plots/{name}", "/runs/{run_id}/bag", "/cases",

@@ -61,6 +61,8 @@ def create_app(
         version="0.1.0",
         summary="The monograph's HTTP backend, a REST API for many runs, and the live viewer.",
         lifespan=lifespan,
+        docs_url=None,  # served by live.docs with local assets
+        redoc_url=None,
     )
     app.state.ctx = context
     app.add_exception_handler(FieldError, handle_field_error)

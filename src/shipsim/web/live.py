@@ -13,7 +13,7 @@ from typing import Any
 
 import pandas as pd
 from fastapi import APIRouter, Depends, Request, WebSocket, WebSocketDisconnect
-from fastapi.responses import FileResponse, JSONResponse, Response
+from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
 
 from shipsim.scenario import Waypoint
 from shipsim.web.context import ServerContext, ctx
@@ -123,6 +123,25 @@ def index(request: Request, c: ServerContext = Depends(ctx)) -> Response:
     if c.settings.token:  # the token middleware let this request in: keep the token for the page's own requests
         resp.set_cookie(TOKEN_COOKIE, c.settings.token, httponly=True, samesite="strict")
     return resp
+
+
+@router.get("/docs", include_in_schema=False)
+def docs() -> Response:
+    """The OpenAPI pages, with Swagger UI served from ``static/vendor`` (``make web``), never from a CDN."""
+    from fastapi.openapi.docs import get_swagger_ui_html
+
+    if (STATIC_DIR / "vendor" / "swagger-ui" / "swagger-ui-bundle.js").is_file():
+        return get_swagger_ui_html(
+            openapi_url="/openapi.json",
+            title="shipsim API",
+            swagger_js_url="/static/vendor/swagger-ui/swagger-ui-bundle.js",
+            swagger_css_url="/static/vendor/swagger-ui/swagger-ui.css",
+            swagger_favicon_url="/favicon.ico",
+        )
+    return HTMLResponse(
+        "<!doctype html><title>shipsim API</title><h1>shipsim API</h1><p>The OpenAPI description is at "
+        '<a href="/openapi.json">/openapi.json</a>; <code>make web</code> installs the interactive pages.</p>'
+    )
 
 
 @router.get("/favicon.ico", include_in_schema=False)

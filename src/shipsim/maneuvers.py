@@ -213,7 +213,7 @@ def turning_circle(
     u0, n = _approach(vessel, speed)
     sim = Simulator(vessel, _env(environment), dt=dt, seed=seed, record=False)
     sim.reset(ShipState(u=u0, propeller=n))
-    dur = duration if duration is not None else 80.0 * vessel.L_pp / u0
+    dur = duration if duration is not None else 30.0 * vessel.L_pp / u0  # ~1.5 turns of a full-form ship
     lf, status = _run_constant(sim, math.radians(rudder_deg), n, dur)
     tr = _track(lf, dt, vessel.x_G)
     sgn = 1.0 if rudder_deg > 0 else -1.0

@@ -51,18 +51,29 @@ def _table(title: str, rows: list[tuple[str, str]]) -> None:
     Console().print(t)
 
 
-def _plot(track: Any, title: str, path: Path, L: float) -> None:
+def _plot(track: Any, title: str, path: Path, L: float, zigzag: bool = False) -> None:
+    """Trajectory of the midship point in ship lengths; for a zigzag also heading change and rudder against time."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import numpy as np
 
-    fig, ax = plt.subplots(figsize=(6, 6))
+    if zigzag:
+        fig, (ax0, ax) = plt.subplots(2, 1, figsize=(8, 7), gridspec_kw={"height_ratios": [2, 1]})
+        ax0.plot(track.time, np.degrees(track.theta - track.theta[0]), label="heading change (deg, CCW)")
+        ax0.plot(track.time, np.degrees(track.rudder), label="rudder (deg, + to port)")
+        ax0.set_xlabel("time (s)")
+        ax0.grid(True, alpha=0.4)
+        ax0.legend()
+        ax0.set_title(title)
+    else:
+        fig, ax = plt.subplots(figsize=(6, 6))
+        ax.set_title(title)
     ax.plot((track.x - track.x[0]) / L, (track.y - track.y[0]) / L, lw=1.5)
     ax.set_aspect("equal")
     ax.set_xlabel("x / L (east)")
     ax.set_ylabel("y / L (north)")
-    ax.set_title(title)
     ax.grid(True, alpha=0.4)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -149,7 +160,7 @@ def register(app: typer.Typer) -> None:
         if as_json:
             typer.echo(json.dumps(d))
             if plot is not None:
-                _plot(res.track, title, plot, v.L_pp)
+                _plot(res.track, title, plot, v.L_pp, zigzag=True)
             return
         if angle == 10.0 and res.heading_deg == 10.0:
             l1, l2 = zigzag_10_limits(res.L_over_V_s)
@@ -163,7 +174,7 @@ def register(app: typer.Typer) -> None:
             rows.append((f"overshoot {i + 1}", f"{os_:.1f} deg at {t:.0f} s{limits[i] if i < 2 else ''}"))
         _table(title, rows)
         path = plot or Path(f"shipsim_zigzag_{v.name}.png")
-        _plot(res.track, title, path, v.L_pp)
+        _plot(res.track, title, path, v.L_pp, zigzag=True)
         typer.echo(f"trajectory plot: {path}")
 
     @group.command("stopping")

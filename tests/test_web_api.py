@@ -32,10 +32,13 @@ FIG35 = {
 }
 
 
+LOCAL = {"host": "127.0.0.1"}  # the test client's WebSockets name "testserver", which the loopback guard refuses
+
+
 def _client(tmp_path: Path, factory: Any = None, **kw: Any) -> TestClient:
     kw.setdefault("data_dir", tmp_path / "data")
     kw.setdefault("pace", 0.0)
-    return TestClient(create_app(ServerSettings(**kw), live_factory=factory))
+    return TestClient(create_app(ServerSettings(**kw), live_factory=factory), base_url="http://127.0.0.1")
 
 
 @pytest.fixture
@@ -331,6 +334,30 @@ def test_token_is_required_off_loopback(tmp_path: Path) -> None:
         assert c.get("/static/viewer.js").status_code == 401
         with pytest.raises(Exception), c.websocket_connect("/ws/runs/abc"):  # noqa: B017
             pass
+        with c.websocket_connect("/ws/runs/abc?token=s3cret") as ws:  # let in; the run does not exist
+            assert ws.receive_json()["type"] == "error"
+
+
+def test_browser_guard(client: TestClient) -> None:
+    """Other web sites cannot drive the server through a browser; a rebound DNS name is refused."""
+    assert client.get("/start", headers={"Sec-Fetch-Site": "cross-site"}).status_code == 403
+    assert client.get("/shutdown", headers={"Sec-Fetch-Site": "cross-site"}).status_code == 403
+    assert client.get("/cases", headers={"Sec-Fetch-Site": "same-origin"}).status_code == 200
+    assert client.get("/cases", headers={"Host": "evil.example:5000"}).status_code == 403
+    assert client.get("/cases", headers={"Host": "localhost:5000"}).status_code == 200
+    assert client.get("/cases", headers={"Host": "[::1]:5000"}).status_code == 200
+
+
+def test_too_many_runs_is_503_and_long_runs_422(tmp_path: Path) -> None:
+    with _client(tmp_path, max_active=2, max_parallel=1) as c:
+        ids = [c.post("/runs", json={"case": "case03", "pace": 1.0}).json()["id"] for _ in range(2)]
+        r = c.post("/runs", json={"case": "case03"})
+        assert r.status_code == 503 and "at most 2" in r.json()["message"]
+        assert c.get("/start").status_code == 500
+        c.get("/shutdown")
+        for i in ids:
+            _wait(c, i)
+        assert _fields(c.post("/runs", json={"scenario": short_case(86400.0, dt=0.01)})) == ["scenario.time_limit_s"]
 
 
 def test_settings_generate_a_token_off_loopback() -> None:
@@ -389,7 +416,7 @@ def test_scenario_check_accepts_json_and_toml(client: TestClient) -> None:
 
 def test_websocket_streams_hello_states_and_end(client: TestClient) -> None:
     run_id = client.post("/runs", json={"scenario": short_case(60.0), "pace": 200.0}).json()["id"]
-    with client.websocket_connect(f"/ws/runs/{run_id}") as ws:
+    with client.websocket_connect(f"/ws/runs/{run_id}", headers=LOCAL) as ws:
         hello = ws.receive_json()
         assert hello["type"] == "hello" and hello["scenario"]["name"] == "case03"
         states = []
@@ -403,7 +430,7 @@ def test_websocket_streams_hello_states_and_end(client: TestClient) -> None:
     assert keys <= set(states[-1])
     assert states[-1]["time"] > states[0]["time"]
     assert m["status"] in ("finished", "time_limit")
-    with client.websocket_connect(f"/ws/runs/{run_id}") as ws:  # an ended run: hello with its track, then end
+    with client.websocket_connect(f"/ws/runs/{run_id}", headers=LOCAL) as ws:  # an ended run: its track, then end
         hello = ws.receive_json()
         assert len(hello["history"]["x"]) > 2
         assert ws.receive_json()["type"] == "end"

@@ -26,7 +26,7 @@ from shipsim.plots import FIGURES
 from shipsim.web import catalog
 from shipsim.web.context import ServerContext, ctx
 from shipsim.web.errors import FieldError
-from shipsim.web.runner import RunHandle, clean
+from shipsim.web.runner import RunHandle, ServerBusyError, clean
 from shipsim.web.schemas import RunCreate
 from shipsim.web.store import RunRecord
 
@@ -92,7 +92,7 @@ def create_run(body: RunCreate, c: ServerContext = Depends(ctx)) -> dict[str, An
     pace = c.settings.pace if body.pace is None else body.pace
     try:
         h = c.manager.start(scenario, pace=pace, source=source, seed=body.seed)
-    except RuntimeError as exc:
+    except ServerBusyError as exc:
         raise HTTPException(status_code=503, detail={"success": False, "message": str(exc)}) from None
     return {"id": h.id, "status": h.status, "pace": pace, "url": f"/runs/{h.id}", "ws": f"/ws/runs/{h.id}"}
 

@@ -17,7 +17,7 @@ from shipsim.web import api, live, monograph
 from shipsim.web.context import ServerContext
 from shipsim.web.errors import FieldError, handle_field_error, handle_request_validation
 from shipsim.web.runner import LiveFactory, RunManager
-from shipsim.web.security import BodyLimitMiddleware, TokenMiddleware
+from shipsim.web.security import BodyLimitMiddleware, BrowserGuardMiddleware, TokenMiddleware
 from shipsim.web.settings import ServerSettings
 from shipsim.web.store import RunStore
 
@@ -45,7 +45,11 @@ def create_app(
     if earlier:
         log.warning("%d run(s) left active by an earlier server are marked interrupted", earlier)
     manager = RunManager(
-        store, max_parallel=settings.max_parallel, snapshot_hz=settings.snapshot_hz, live_factory=live_factory
+        store,
+        max_parallel=settings.max_parallel,
+        snapshot_hz=settings.snapshot_hz,
+        live_factory=live_factory,
+        max_active=settings.max_active,
     )
     context = ServerContext(settings=settings, store=store, manager=manager)
 
@@ -73,7 +77,8 @@ def create_app(
     app.include_router(live.router)
     app.mount("/static", StaticFiles(directory=live.STATIC_DIR), name="static")
     app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
-    app.add_middleware(TokenMiddleware, token=settings.token)  # outermost: checked before anything else
+    app.add_middleware(TokenMiddleware, token=settings.token)
+    app.add_middleware(BrowserGuardMiddleware, loopback_only=not settings.token)  # outermost
     return app
 
 

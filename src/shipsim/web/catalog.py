@@ -14,6 +14,9 @@ from pydantic import ValidationError
 from shipsim.scenario import Scenario, builtin_cases, load_scenario
 from shipsim.web.errors import FieldError, from_pydantic
 
+MAX_STEPS = 1_000_000
+"""Most steps (time_limit_s / dt) a server run may take: the run loop keeps every step (29 floats each)."""
+
 MAX_SPEED_FALLBACK = 12.0
 """m/s: the scenario model's own upper bound, used when a vessel does not state its speed range."""
 
@@ -114,6 +117,11 @@ def check_names_and_speeds(scn: Scenario, prefix: str = "scenario") -> Scenario:
     envs = environment_names()
     if scn.environment not in envs:
         errors.append((f"{p}environment", f"{scn.environment!r} is not a built-in environment ({', '.join(envs)})"))
+    steps = scn.time_limit_s / scn.dt
+    if steps > MAX_STEPS:
+        errors.append(
+            (f"{p}time_limit_s", f"{scn.time_limit_s:g} s at dt {scn.dt:g} s is {steps:.0f} steps; at most {MAX_STEPS}")
+        )
     if not errors:
         lo, hi = speed_range(scn.vessel)
         for i, w in enumerate(scn.waypoints):

@@ -19,6 +19,7 @@ from shipsim.scenario import InitialState, Scenario, Waypoint
 from shipsim.web import catalog
 from shipsim.web.context import ServerContext, ctx
 from shipsim.web.errors import FieldError, from_pydantic
+from shipsim.web.runner import ServerBusyError
 from shipsim.web.schemas import InitialConditionBody, WaypointsBody
 
 router = APIRouter(tags=["monograph"])
@@ -135,8 +136,8 @@ def start(
     scenario = catalog.check_scenario(data, prefix="")
     try:
         handle = c.manager.start(scenario, pace=c.settings.pace if pace is None else pace, source="start")
-    except RuntimeError:
-        return _answer(False, 500)
+    except ServerBusyError as exc:
+        return _answer(False, 500, error=str(exc))
     with c.session.lock:
         c.session.current_run = handle.id
     if not handle.ready.wait(c.settings.start_timeout_s):

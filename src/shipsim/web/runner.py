@@ -51,6 +51,14 @@ def write_plots(run_dir: str) -> list[str]:
     files = plots.write_figures(ts, scenario.waypoint_array(), scenario.R_w, scenario.R_w_final, outline, d)
     return [str(f) for f in files]
 
+KEEP_ENDED = 32
+"""Ended runs whose handles stay in memory (the rest are served from the database and their folders)."""
+
+
+class ServerBusyError(RuntimeError):
+    """No new run now: too many are queued or going, or the server is stopping (answered 503)."""
+
+
 TRACK_SPACING_S = 1.0
 """Simulated seconds between stored track/plot samples a viewer gets when it connects mid-run."""
 
@@ -206,8 +214,10 @@ class RunManager:
         max_parallel: int = 4,
         snapshot_hz: float = 20.0,
         live_factory: LiveFactory | None = None,
+        max_active: int = 32,
     ) -> None:
         self.store = store
+        self.max_active = max_active
         self.snapshot_hz = snapshot_hz
         self._factory: LiveFactory = live_factory or default_live_factory
         self._slots = threading.BoundedSemaphore(max_parallel)
@@ -229,14 +239,25 @@ class RunManager:
 
     # ---- control ---------------------------------------------------------------------------------
     def start(self, scenario: Scenario, *, pace: float, source: str, seed: int | None = None) -> RunHandle:
-        """Queue a run and start its worker; returns at once."""
+        """Queue a run and start its worker; returns at once.
+
+        Raises :class:`ServerBusyError` when ``max_active`` runs are already queued or going.
+        """
         if self._closing:
-            raise RuntimeError("the server is stopping: no new runs")
+            raise ServerBusyError("the server is stopping: no new runs")
         run_id = uuid.uuid4().hex[:12]
         handle = RunHandle(id=run_id, scenario=scenario, pace=pace, source=source, seed=seed)
-        self.store.insert(run_id, source=source, pace=pace, seed=seed, scenario=scenario.model_dump(mode="json"))
         with self._lock:
+            active = [h for h in self._runs.values() if h.active]
+            if len(active) >= self.max_active:
+                raise ServerBusyError(
+                    f"{len(active)} runs are queued or going (at most {self.max_active}): end some or wait"
+                )
+            ended = [k for k, h in self._runs.items() if not h.active and not h.plots_pending]
+            for k in ended[: max(0, len(ended) - KEEP_ENDED)]:  # ended runs are served from the store
+                del self._runs[k]
             self._runs[run_id] = handle
+        self.store.insert(run_id, source=source, pace=pace, seed=seed, scenario=scenario.model_dump(mode="json"))
         handle.thread = threading.Thread(target=self._work, args=(handle,), name=f"run-{run_id}", daemon=True)
         handle.thread.start()
         return handle

@@ -120,3 +120,46 @@ class TokenMiddleware:
         await _json_answer(
             send, status, {"success": False, "detail": [{"field": "token", "reason": reason}], "message": reason}
         )
+
+
+def _host_name(host_header: str) -> str:
+    """``127.0.0.1:5000`` -> ``127.0.0.1``; ``[::1]:5000`` -> ``::1``."""
+    h = host_header.strip().lower()
+    if h.startswith("["):
+        return h[1 : h.find("]")] if "]" in h else h
+    return h.rsplit(":", 1)[0] if h.count(":") == 1 else h
+
+
+class BrowserGuardMiddleware:
+    """Against other web sites driving the server through a visitor's browser.
+
+    Requests a browser marks ``Sec-Fetch-Site: cross-site`` are refused (403): a page elsewhere cannot make
+    a browser call ``GET /start`` or ``/shutdown`` here.  When the server is loopback-only (no token), the
+    ``Host`` header must name this machine too (DNS rebinding).  HTTP clients such as curl or Insomnia send
+    neither header and pass.
+    """
+
+    def __init__(self, app: ASGIApp, loopback_only: bool) -> None:
+        self.app = app
+        self.loopback_only = loopback_only
+
+    async def __call__(self, scope: Scope, receive: Any, send: Any) -> None:
+        if scope["type"] not in ("http", "websocket"):
+            await self.app(scope, receive, send)
+            return
+        reason = None
+        for name, value in scope.get("headers", []):
+            if name == b"sec-fetch-site" and value.strip().lower() == b"cross-site":
+                reason = "cross-site browser requests are refused"
+            elif name == b"host" and self.loopback_only:
+                from shipsim.web.settings import is_loopback
+
+                if not is_loopback(_host_name(value.decode("latin-1"))):
+                    reason = "the Host header does not name this machine (the server is loopback-only)"
+        if reason is None:
+            await self.app(scope, receive, send)
+        elif scope["type"] == "websocket":
+            await send({"type": "websocket.close", "code": 1008})
+        else:
+            await _json_answer(send, 403, {"success": False, "detail": [{"field": "headers", "reason": reason}],
+                                           "message": reason})

@@ -29,6 +29,7 @@ class ServerSettings:
 
     ``pace`` is the default pace of runs started without one: simulated seconds per wall-clock second
     (0 = fast time, as fast as the machine goes).  ``max_body_bytes`` bounds every request body (413 above).
+    ``max_active`` bounds the runs queued or going (503 above).
     ``token`` is required on every route when set; it is generated when the server binds a non-loopback
     address and none is given.
     """
@@ -39,6 +40,7 @@ class ServerSettings:
     token: str | None = None
     pace: float = 20.0
     max_parallel: int = 4
+    max_active: int = 32
     max_body_bytes: int = 1_000_000
     origin: tuple[float, float] = DEFAULT_ORIGIN
     base_case: str = "case01"

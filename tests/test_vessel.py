@@ -49,7 +49,7 @@ def test_tanker_resistance_check() -> None:
 
 
 def test_kvlcc2_is_the_published_set() -> None:
-    """Oracle: Yasukawa & Yoshimura 2015 Tables 1-4 as transcribed in shared/reference (section 1)."""
+    """Oracle: Yasukawa & Yoshimura 2015, as transcribed in shared/reference (section 1)."""
     v = load_vessel("kvlcc2")
     h = v.hull
     assert (h.R_0_dash, h.X_vv, h.X_vr, h.X_rr, h.X_vvvv) == (0.022, -0.040, 0.002, 0.011, 0.771)
@@ -68,12 +68,13 @@ def test_kvlcc2_is_the_published_set() -> None:
 
 
 def test_every_coefficient_has_a_source_comment() -> None:
-    """Each key = value line of a vessel file carries a comment (or sits under a commented block)."""
+    """Every `key = value` line of a built-in vessel file carries a comment naming its source (name and
+    description excepted)."""
     for name in builtin_vessels():
         lines = resolve("vessels", name).read_text().splitlines()
-        uncommented = [ln for ln in lines if "=" in ln and "#" not in ln and not ln.startswith("[")]
-        # the YY15 derivative blocks are sourced in the comment of their first line / section header
-        assert len(uncommented) < 40, uncommented
+        uncommented = [ln for ln in lines if "=" in ln and "#" not in ln and not ln.startswith("[")
+                       and ln.split("=")[0].strip() not in ("name", "description")]
+        assert not uncommented, uncommented
 
 
 def test_derived_values_follow_their_formulas() -> None:

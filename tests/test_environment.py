@@ -130,3 +130,13 @@ def test_blendermann_closed_forms() -> None:
     assert n == pytest.approx(y * w.centroid_x)
     _, y45, n45 = wind_loads(-10.0 / math.sqrt(2), -10.0 / math.sqrt(2), 1.224, vp)  # from port bow
     assert y45 < 0 and n45 / y45 > w.centroid_x  # centre of pressure forward of the centroid
+
+
+def test_encounter_frequency() -> None:
+    """Closed form w_e = w_p - w_p^2 U cos(chi)/g: head seas raise it, following seas lower it, beam seas keep it."""
+    e = environment_from_dict({"waves": {"height": 2.0, "period": 12.0, "toward_deg": 180.0}})
+    wp = 2 * math.pi / 12
+    assert e.encounter_frequency(5.0, 0.0) == pytest.approx(wp + wp**2 * 5.0 / 9.80665)  # heading east, head seas
+    assert e.encounter_frequency(5.0, math.pi) == pytest.approx(wp - wp**2 * 5.0 / 9.80665)
+    assert e.encounter_frequency(5.0, math.pi / 2) == pytest.approx(wp)
+    assert load_environment("calm").encounter_frequency(5.0, 0.0) == 0.0

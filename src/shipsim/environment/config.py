@@ -13,7 +13,7 @@ import tomllib
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from shipsim.conventions import from_deg_to_toward_rad, toward_deg_to_rad
+from shipsim.conventions import G, from_deg_to_toward_rad, toward_deg_to_rad
 from shipsim.errors import ConfigError
 from shipsim.resources import builtin_names, resolve
 
@@ -82,6 +82,16 @@ class Environment(BaseModel):
     def wave_peak_frequency(self) -> float:
         """Spectral peak frequency 2 pi / T_p, rad/s (0.0 when there are no waves)."""
         return 2.0 * math.pi / self.waves.period if self.waves.height > 0.0 else 0.0
+
+    def encounter_frequency(self, speed: float, theta: float) -> float:
+        """Encounter frequency of the spectral peak, rad/s, for a ship at ``speed`` (m/s) heading ``theta``.
+
+        w_e = w_p - w_p^2 U cos(chi) / g with chi = wave direction - theta (deep water; 0 following seas).  The
+        magnitude is returned (it is 0.0 with no waves).
+        """
+        wp = self.wave_peak_frequency
+        chi = self.waves.direction - theta
+        return abs(wp - wp * wp * speed * math.cos(chi) / G)
 
     @property
     def is_calm(self) -> bool:

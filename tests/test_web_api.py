@@ -191,6 +191,8 @@ def test_from_gui_takes_the_viewers_waypoints(client: TestClient) -> None:
     assert client.post("/waypoints", json={"from_gui": 1}).json() == {"success": True}
     kept = client.app.state.ctx.session.waypoints  # type: ignore[attr-defined]
     assert [(w.x, w.y) for w in kept] == [(100.0, 700.0), (900.0, 900.0)]
+    bad = {"waypoints": [{"x": 100.0, "y": 700.0, "speed": -3.0}]}
+    assert _fields(client.post("/gui/waypoints", json=bad)) == ["waypoints[0].speed"]
 
 
 def test_start_answers_500_when_the_run_cannot_be_built(tmp_path: Path) -> None:
@@ -259,6 +261,8 @@ def test_a_server_stop_marks_active_runs_interrupted(tmp_path: Path) -> None:
         assert run["status"] == "interrupted" and "stopped" in run["error"]
         assert run["progress"] == 1.0 and run["sim_time"] > 0
         assert "timeseries.parquet" in run["files"]  # what it computed is kept
+        meta = json.loads((tmp_path / "data" / "runs" / run_id / "metrics.json").read_text())
+        assert meta["status"] == "interrupted"
         assert "path" in run["plots"]  # not drawn at the stop: drawn on request
         png = c.get(f"/runs/{run_id}/plots/path")
         assert png.status_code == 200 and png.content[:4] == b"\x89PNG"

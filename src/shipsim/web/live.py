@@ -14,9 +14,11 @@ from typing import Any
 import pandas as pd
 from fastapi import APIRouter, Depends, Request, WebSocket, WebSocketDisconnect
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
+from pydantic import ValidationError
 
 from shipsim.scenario import Waypoint
 from shipsim.web.context import ServerContext, ctx
+from shipsim.web.errors import from_pydantic
 from shipsim.web.runner import TRACK_SPACING_S, clean
 from shipsim.web.schemas import GuiWaypoints
 from shipsim.web.security import TOKEN_COOKIE
@@ -103,14 +105,12 @@ def config(c: ServerContext = Depends(ctx)) -> dict[str, Any]:
 @router.post("/gui/waypoints", tags=["viewer"], summary="The viewer's (dragged) waypoints")
 def gui_waypoints(body: GuiWaypoints, c: ServerContext = Depends(ctx)) -> dict[str, Any]:
     """Keep the viewer's waypoints; ``POST /waypoints`` with ``from_gui`` = 1 takes them."""
-    from shipsim.web.errors import FieldError
-
     wps = []
     for i, w in enumerate(body.waypoints):
         try:
             wps.append(Waypoint(x=w.x, y=w.y, speed=w.speed))
-        except ValueError as exc:
-            raise FieldError([(f"waypoints[{i}]", str(exc).splitlines()[-1])]) from None
+        except ValidationError as exc:
+            raise from_pydantic(exc, prefix=f"waypoints[{i}]") from None
     with c.session.lock:
         c.session.gui_waypoints = wps
     return {"success": True, "count": len(wps)}

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import json
 import math
 import threading
 import time
@@ -35,7 +36,6 @@ def write_plots(run_dir: str) -> list[str]:
 
     Reads ``metrics.json`` (the scenario) and ``timeseries.parquet`` written by ``RunResult.write``.
     """
-    import json
     from pathlib import Path
 
     import pandas as pd
@@ -69,7 +69,6 @@ def write_run_bag(run_dir: str) -> str:
     Runs in the helper process.  The bag is written to ``bag.partial`` and renamed, so a half-written bag is
     never served.
     """
-    import json
     import shutil
     from pathlib import Path
 
@@ -449,7 +448,12 @@ class RunManager:
         except Exception as exc:  # the run's files could not be written; the row still says what happened
             error = f"writing results failed: {type(exc).__name__}: {exc}"
         else:
-            if not interrupted:
+            if interrupted:  # the run loop still says "running": the file says what happened
+                meta_path = run_dir / "metrics.json"
+                meta = json.loads(meta_path.read_text())
+                meta["status"] = "interrupted"
+                meta_path.write_text(json.dumps(meta, indent=2) + "\n")
+            else:
                 self._plot_later(h, run_dir)
         sim_time = float((h.snapshot or {}).get("time") or 0.0)
         fields: dict[str, Any] = {"status": status, "progress": 1.0, "metrics": metrics, "sim_time": sim_time}

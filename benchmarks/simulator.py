@@ -46,6 +46,13 @@ def main(repeats: int = 7) -> dict[str, float]:
             raise SystemExit(f"benchmark run diverged: code {code} after {done} steps")
         if i > 0:  # run 0 compiles / loads the cache
             best = min(best, el)
+    # the Python-facing path (one Simulator.step per call, as the node layer uses it), for reference
+    sim.reset(ShipState(u=vessel.service_speed, propeller=n_sp))
+    m = 5000
+    t0 = time.perf_counter()
+    for i in range(m):
+        sim.step(float(rudder[i]), n_sp)
+    py_rate = m / (time.perf_counter() - t0)
     result = {
         "vessel": vessel.name,
         "environment": env.name,
@@ -55,8 +62,10 @@ def main(repeats: int = 7) -> dict[str, float]:
         "wall_s": best,
         "steps_per_s": n_steps / best,
         "realtime_factor": 3600.0 / best,
+        "python_step_per_s": py_rate,
     }
     print(f"KVLCC2, main environment, {n_steps} RK4 steps of {dt} s + observation: best {best * 1e3:.2f} ms")
+    print(f"Simulator.step from Python: {py_rate:,.0f} steps/s")
     print(json.dumps(result))
     return result
 

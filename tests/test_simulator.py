@@ -307,3 +307,31 @@ def test_advance_reports_nan_and_leaves_the_state() -> None:
     obs = np.full((4, 6), np.nan)
     done, code = simulate(x, 0.0, 0.1, np.zeros(3), np.ones(3), vp, ep, waves, lf, obs)
     assert (done, code) == (0, 1)
+
+
+def test_going_astern_is_damped_and_bounded() -> None:
+    """Outside MMG's range but must stay physical: coasting astern decelerates monotonically, and full astern from
+    rest reaches a bounded steady astern speed (the mirrored-curve astern thrust balances the resistance)."""
+    sim = Simulator(TANKER, CALM, record=False)
+    sim.reset(ShipState(u=-2.0))
+    lf = _steps(sim, 6000, 0.0, 0.0)
+    assert np.all(np.diff(lf[:, 3]) >= 0.0) and -2.0 < lf[-1, 3] < 0.0
+    sim.reset(ShipState())
+    lf = _steps(sim, 36000, 0.0, TANKER.propeller.min_rev_s)
+    assert -10.0 < lf[-1, 3] < -1.0
+    assert abs(lf[-1, 3] - lf[-600, 3]) < 1e-3  # steady
+
+
+@pytest.mark.parametrize("env_name", ["main", "case11"])
+def test_random_commands_never_diverge(env_name: str) -> None:
+    """Two hours of random rudder and ahead/astern commands in the monograph's environments stay in bounds."""
+    rng = np.random.default_rng(11)
+    env = load_environment(env_name)
+    sim = Simulator(TANKER, env, seed=1, record=False)
+    sim.reset(ShipState(theta=1.2, u=2.0))
+    n = 72000
+    rc = np.repeat(rng.uniform(-0.7, 0.7, n // 600), 600)
+    pc = np.repeat(rng.uniform(-1.75, 1.75, n // 600), 600)
+    lf, obs = sim.run(rc, pc)
+    assert sim.status is SimStatus.OK
+    assert np.all(np.isfinite(obs)) and np.max(np.abs(lf[:, 3])) < 12.0

@@ -136,16 +136,21 @@ def propeller_thrust(u: float, beta: float, r_dash: float, n: float, vp: np.ndar
 
     Ahead (n > 0): X_P = (1-t_P) rho n^2 D^4 K_T(J), J = u_P/(n D), u_P = (1-w_P) u, with the wake fraction in
     manoeuvring after YY15 eq. 16, 1-w_P = (1-w_P0)[1 + (1-exp(-C1|beta_P|))(C2-1)], beta_P = beta - x'_P r'
-    (or Hirano's w_P = w_P0 exp(-4 beta_P^2) when selected).  Astern (n <= 0): a constant second-quadrant
-    coefficient, X_P = -astern_kt rho n^2 D^4, without thrust deduction (documented approximation).
+    (or Hirano's w_P = w_P0 exp(-4 beta_P^2) when selected).  Astern rotation (n < 0), documented
+    approximations without thrust deduction: ship going ahead (2nd quadrant) X_P = -astern_kt rho n^2 D^4;
+    ship going astern (3rd quadrant) the ahead curve mirrored and scaled, X_P = -(astern_kt/k0) K_T(J_a) rho n^2 D^4
+    with J_a = u_P/(n D) >= 0, so the astern speed stays bounded.  Going astern there is no wake (u_P = u).
     """
-    beta_p = beta - vp[VP_XP] * r_dash
-    wp0 = vp[VP_WP0]
-    if vp[VP_WAKE_MODEL] == 0.0:
-        c2 = vp[VP_C2P] if beta_p > 0.0 else vp[VP_C2M]
-        one_minus_w = (1.0 - wp0) * (1.0 + (1.0 - math.exp(-vp[VP_C1] * abs(beta_p))) * (c2 - 1.0))
+    if u >= 0.0:
+        beta_p = beta - vp[VP_XP] * r_dash
+        wp0 = vp[VP_WP0]
+        if vp[VP_WAKE_MODEL] == 0.0:
+            c2 = vp[VP_C2P] if beta_p > 0.0 else vp[VP_C2M]
+            one_minus_w = (1.0 - wp0) * (1.0 + (1.0 - math.exp(-vp[VP_C1] * abs(beta_p))) * (c2 - 1.0))
+        else:
+            one_minus_w = 1.0 - wp0 * math.exp(-4.0 * beta_p * beta_p)
     else:
-        one_minus_w = 1.0 - wp0 * math.exp(-4.0 * beta_p * beta_p)
+        one_minus_w = 1.0
     u_p = one_minus_w * u
     D = vp[VP_DP]
     D2 = D * D
@@ -154,9 +159,17 @@ def propeller_thrust(u: float, beta: float, r_dash: float, n: float, vp: np.ndar
         J = u_p / (n * D)
         kt = vp[VP_K0] + vp[VP_K1] * J + vp[VP_K2] * J * J
         x_p = (1.0 - vp[VP_TP]) * rho * n * n * D2 * D2 * kt
+    elif n < 0.0:
+        kt = 0.0
+        if u_p > 0.0:
+            x_p = -vp[VP_KT_ASTERN] * rho * n * n * D2 * D2
+        else:
+            ja = u_p / (n * D)
+            kt_a = max(vp[VP_K0] + vp[VP_K1] * ja + vp[VP_K2] * ja * ja, 0.0) * vp[VP_KT_ASTERN] / vp[VP_K0]
+            x_p = -kt_a * rho * n * n * D2 * D2
     else:
         kt = 0.0
-        x_p = -vp[VP_KT_ASTERN] * rho * n * n * D2 * D2
+        x_p = 0.0
     return x_p, kt, u_p
 
 
@@ -177,8 +190,9 @@ def mmg_forces(u: float, v_m: float, r: float, delta: float, n: float, vp: np.nd
     q = 0.5 * rho * L * d * Us * Us
     vd2 = vd * vd
     rd2 = rd * rd
-    # hull (YY15 eq. 10-12)
-    x_h = q * (-vp[VP_R0] + vp[VP_XVV] * vd2 + vp[VP_XVR] * vd * rd + vp[VP_XRR] * rd2 + vp[VP_XVVVV] * vd2 * vd2)
+    # hull (YY15 eq. 10-12); going astern (u < 0) the resistance term changes sign so that it opposes the motion
+    r0 = vp[VP_R0] if u >= 0.0 else -vp[VP_R0]
+    x_h = q * (-r0 + vp[VP_XVV] * vd2 + vp[VP_XVR] * vd * rd + vp[VP_XRR] * rd2 + vp[VP_XVVVV] * vd2 * vd2)
     y_h = q * (vp[VP_YV] * vd + vp[VP_YR] * rd + vp[VP_YVVV] * vd2 * vd + vp[VP_YVVR] * vd2 * rd
                + vp[VP_YVRR] * vd * rd2 + vp[VP_YRRR] * rd2 * rd)
     n_h = q * L * (vp[VP_NV] * vd + vp[VP_NR] * rd + vp[VP_NVVV] * vd2 * vd + vp[VP_NVVR] * vd2 * rd
@@ -201,9 +215,12 @@ def mmg_forces(u: float, v_m: float, r: float, delta: float, n: float, vp: np.nd
         u_r = vp[VP_EPS] * math.sqrt(eta * us * us + (1.0 - eta) * u_p * u_p)
     else:
         u_r = vp[VP_EPS] * u_p
-    beta_r = beta - vp[VP_LR] * rd
-    gamma_r = vp[VP_GRM] if beta_r < 0.0 else vp[VP_GRP]
-    v_r = U * gamma_r * beta_r
+    if u >= 0.0:
+        beta_r = beta - vp[VP_LR] * rd
+        gamma_r = vp[VP_GRM] if beta_r < 0.0 else vp[VP_GRP]
+        v_r = U * gamma_r * beta_r
+    else:  # going astern: the kinematic cross-flow at the rudder, no flow straightening (outside YY15)
+        v_r = -(v_m + vp[VP_XR] * r)
     # F_N = 0.5 rho A_R f_a U_R^2 sin(alpha_R), alpha_R = delta - atan2(v_R, u_R), written without atan2:
     # U_R^2 sin(alpha_R) = U_R (u_R sin(delta) - v_R cos(delta))
     sd, cd = sincos(delta)

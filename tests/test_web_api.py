@@ -440,6 +440,16 @@ def test_websocket_streams_hello_states_and_end(client: TestClient) -> None:
         assert ws.receive_json()["type"] == "end"
 
 
+def test_websocket_of_a_fast_time_run_has_its_whole_track(client: TestClient) -> None:
+    run_id = client.post("/runs", json={"case": "case03", "pace": 0}).json()["id"]
+    run = _wait(client, run_id)
+    with client.websocket_connect(f"/ws/runs/{run_id}", headers=LOCAL) as ws:
+        hello = ws.receive_json()
+        assert ws.receive_json()["type"] == "end"
+    t = hello["history"]["time"]
+    assert len(t) > 100 and t[-1] == pytest.approx(run["sim_time"], abs=1.0)  # one sample per simulated second
+
+
 def test_bag_route(client: TestClient, tmp_path: Path) -> None:
     import io
     import zipfile

@@ -55,12 +55,14 @@ async def run_socket(ws: WebSocket, run_id: str) -> None:
     sub = c.manager.subscribe(h, loop) if h is not None else None
     try:
         hello: dict[str, Any] = {"type": "hello", "run": rec.summary(), "scenario": rec.scenario}
-        if h is not None:
+        if h is not None and h.active:
             hello["history"] = clean({k: list(v) for k, v in h.history.items()})
             hello["snapshot"] = h.snapshot
             hello["run"].update(status=h.status, progress=h.progress)
-        else:
+        else:  # ended: the stored time series (a fast-time run may have published only once or twice)
             hello["history"] = await asyncio.to_thread(_stored_history, c, run_id)
+            if h is not None:
+                hello["snapshot"] = h.snapshot
         await ws.send_json(hello)
         if h is None or not h.active:
             fresh = c.store.get(run_id) or rec

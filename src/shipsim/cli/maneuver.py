@@ -20,7 +20,7 @@ EnvOpt = Annotated[str, typer.Option("--environment", help="built-in environment
 JsonOpt = Annotated[bool, typer.Option("--json", help="print only a JSON object on stdout")]
 PlotOpt = Annotated[
     Path | None,
-    typer.Option("--plot", help="trajectory PNG path (default shipsim_<manoeuvre>_<vessel>.png; none with --json)"),
+    typer.Option("--plot", help="trajectory PNG path (default out/<manoeuvre>_<vessel>.png; none with --json)"),
 ]
 SpeedOpt = Annotated[float | None, typer.Option("--speed-kn", help="approach speed, kn (default: service speed)")]
 
@@ -126,7 +126,7 @@ def register(app: typer.Typer) -> None:
             ("speed at end / approach", f"{res.final_speed_ratio:.2f}"),
             ("propeller", f"{res.propeller_rev_s:.3f} rev/s"),
         ])
-        path = plot or Path(f"shipsim_turning_{v.name}.png")
+        path = plot or Path("out") / f"turning_{v.name}.png"
         _plot(res.track, f"{v.name}: turning {rudder:+.0f} deg", path, v.L_pp)
         typer.echo(f"trajectory plot: {path}")
 
@@ -173,7 +173,7 @@ def register(app: typer.Typer) -> None:
         for i, (os_, t) in enumerate(zip(res.overshoot_deg, res.overshoot_time_s, strict=True)):
             rows.append((f"overshoot {i + 1}", f"{os_:.1f} deg at {t:.0f} s{limits[i] if i < 2 else ''}"))
         _table(title, rows)
-        path = plot or Path(f"shipsim_zigzag_{v.name}.png")
+        path = plot or Path("out") / f"zigzag_{v.name}.png"
         _plot(res.track, title, path, v.L_pp, zigzag=True)
         typer.echo(f"trajectory plot: {path}")
 
@@ -207,6 +207,6 @@ def register(app: typer.Typer) -> None:
             ("lateral deviation", f"{res.lateral_deviation_m:.0f} m"),
             ("time to stop", f"{res.time_to_stop_s:.0f} s"),
         ])
-        path = plot or Path(f"shipsim_stopping_{v.name}.png")
+        path = plot or Path("out") / f"stopping_{v.name}.png"
         _plot(res.track, title, path, v.L_pp)
         typer.echo(f"trajectory plot: {path}")

@@ -458,6 +458,8 @@ class Simulator:
             raise InputError(f"rudder_cmds and propeller_cmds must be 1-D and equal length, got {rc.shape}, {pc.shape}")
         if not (np.all(np.isfinite(rc)) and np.all(np.isfinite(pc))):
             raise InputError("rudder_cmds and propeller_cmds must be finite")
+        if self._status is not SimStatus.OK:
+            raise SimulationDivergedError(f"the run has stopped ({self._status.name}); call reset() first")
         lf = np.full((rc.size + 1, NSTATE), np.nan)
         obs = np.full((rc.size + 1, 6), np.nan)
         done, code = simulate(self._x, self._time, self.dt, rc, pc, self._vp, self._ep, self._waves, lf, obs)

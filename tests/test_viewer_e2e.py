@@ -1,5 +1,5 @@
 """End to end in headless Chromium (Debian's, driven by Playwright): open the viewer, drag a waypoint, start
-case 3, see the ship move and the panel change, end; the screenshot is kept in test-artifacts/.
+case 3, see the ship move and the panel change, end, re-run; the screenshot is kept in test-artifacts/.
 
 Oracle: the issue's acceptance list (what a user sees and does); the dragged position is checked against the
 scenario the server ran (``GET /runs/{id}``), to the 0.1 m the viewer rounds a dragged position to.
@@ -113,6 +113,15 @@ def test_viewer_drag_start_case3_watch_and_end(tmp_path: Path) -> None:
             page.click("#btn-end")
             page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)
             assert _get(f"{base}/runs/{run_id}")["status"] == "stopped"
+            page.click("#btn-rerun")  # the same scenario again, a new run
+            page.wait_for_function(
+                "(old) => { const r = window.shipsimViewer.state.run; return r.id !== old && r.status === 'running'; }",
+                arg=run_id, timeout=60_000,
+            )
+            rerun_id = page.text_content("#p-run")
+            assert _get(f"{base}/runs/{rerun_id}")["scenario"]["waypoints"][1]["x"] == after["x"]
+            page.click("#btn-end")
+            page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)
             assert not errors, errors
             assert not blocked, blocked  # the page asked for nothing outside this server
         finally:

@@ -79,13 +79,14 @@ def _shipmmg_turning(v: Vessel, rudder_deg: float) -> tuple[float, float, float]
     return at(x, i90, math.pi / 2) / L, at(y, i90, math.pi / 2) / L, at(y, i180, math.pi) / L
 
 
-def _shipmmg_zigzag(v: Vessel, angle_deg: float, t_end: float = 900.0) -> list[float]:
-    """shipmmg zigzag, first to starboard; each leg one solve_ivp with a terminal heading event (rtol 1e-9)."""
+def _shipmmg_zigzag(v: Vessel, angle_deg: float, first: str = "starboard", t_end: float = 900.0) -> list[float]:
+    """shipmmg zigzag; each leg one solve_ivp with a terminal heading event (rtol 1e-9)."""
     basic, man = _shipmmg_params(v)
     u0 = v.service_speed
     n = v.self_propulsion_rev_s(u0)
     angle, rate, dt = math.radians(angle_deg), v.rudder.max_rate, 0.1
-    t0, state, delta0, sign = 0.0, [u0, 0.0, 0.0, 0.0, 0.0, 0.0], 0.0, 1.0
+    first_mmg = 1.0 if first == "starboard" else -1.0  # shipmmg's rudder and heading are positive to starboard
+    t0, state, delta0, sign = 0.0, [u0, 0.0, 0.0, 0.0, 0.0, 0.0], 0.0, first_mmg
     psis = []
     while t0 < t_end - 1e-9:
         t = np.arange(t0, t_end + dt / 2, dt)
@@ -106,7 +107,7 @@ def _shipmmg_zigzag(v: Vessel, angle_deg: float, t_end: float = 900.0) -> list[f
         delta0 = float(np.interp(te, t, dl))
         t0, sign = te, -sign
     psi_deg = np.degrees(np.concatenate(psis))
-    return zigzag_overshoots(-psi_deg, angle_deg, -1.0)[0]  # shipmmg psi is clockwise: change = -psi
+    return zigzag_overshoots(-psi_deg, angle_deg, -first_mmg)[0]  # shipmmg psi is clockwise: change = -psi
 
 
 @pytest.fixture(scope="module")
@@ -135,14 +136,16 @@ def test_kvlcc2_turning_against_the_reference_script() -> None:
     assert ours.propeller_rev_s == pytest.approx(1.753, rel=5e-3)
 
 
+@pytest.mark.parametrize("first", ["starboard", "port"])
 @pytest.mark.parametrize("angle", [10.0, 20.0])
-def test_kvlcc2_zigzag_against_shipmmg(angle: float) -> None:
-    ref = _shipmmg_zigzag(KVLCC2, angle)
-    ours = zigzag(KVLCC2, angle, first="starboard")
+def test_kvlcc2_zigzag_against_shipmmg(angle: float, first: str) -> None:
+    """Both first sides: the YY15 set is asymmetric (gamma_R, C2), and so are both implementations."""
+    ref = _shipmmg_zigzag(KVLCC2, angle, first)
+    ours = zigzag(KVLCC2, angle, first=first)  # type: ignore[arg-type]
     assert len(ref) >= 2 and len(ours.overshoot_deg) >= 2
     assert ours.first_overshoot_deg == pytest.approx(ref[0], abs=1.5)
     assert ours.second_overshoot_deg == pytest.approx(ref[1], abs=1.5)
-    same = zigzag(_hirano(KVLCC2), angle, first="starboard")
+    same = zigzag(_hirano(KVLCC2), angle, first=first)  # type: ignore[arg-type]
     assert same.first_overshoot_deg == pytest.approx(ref[0], abs=0.5)
     assert same.second_overshoot_deg == pytest.approx(ref[1], abs=0.5)
 

@@ -51,6 +51,12 @@ def _launch(pw: Any, profile: Path) -> Any:
     )
 
 
+def _post(url: str, body: Any) -> Any:
+    req = urllib.request.Request(url, data=json.dumps(body).encode(), headers={"Content-Type": "application/json"})
+    with urllib.request.urlopen(req, timeout=10) as r:  # loopback only
+        return json.loads(r.read())
+
+
 def _get(url: str) -> Any:
     with urllib.request.urlopen(url, timeout=10) as r:  # loopback only
         return json.loads(r.read())
@@ -160,6 +166,19 @@ def test_viewer_upload_and_map_mode_offline(tmp_path: Path) -> None:
             page.click("#btn-end")
             page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)
             page.screenshot(path=str(ARTIFACTS / "viewer_upload_map.png"))
+            # the monograph's flow from an HTTP client: the viewer shows the run GET /start starts, as Venus did
+            from test_web_api import FIG34, FIG35
+
+            _post(f"{base}/initialCondition", FIG34)
+            _post(f"{base}/waypoints", FIG35)
+            started = _get(f"{base}/start")["run_id"]
+            page.wait_for_function(
+                "(id) => { const r = window.shipsimViewer.state.run; return r.id === id && r.status === 'running'; }",
+                arg=started, timeout=30_000,
+            )
+            assert page.evaluate("window.shipsimViewer.state.scenario.waypoints.length") == 5
+            assert _get(f"{base}/end") == {"success": True}
+            page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)
             if (STATIC / "vendor" / "swagger-ui").is_dir():  # the OpenAPI pages render from local assets
                 page.goto(base + "/docs", wait_until="load")
                 page.wait_for_selector(".opblock-summary-path", timeout=30_000)

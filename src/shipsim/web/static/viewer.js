@@ -32,6 +32,8 @@
     map: null,
     mapOn: false,
     stateCount: 0,
+    seenRuns: new Set(),
+    seenInit: false,
   };
 
   const $ = (id) => document.getElementById(id);
@@ -384,6 +386,7 @@
   }
   async function onMessage(m) {
     if (m.type === "hello") {
+      const changed = m.scenario && JSON.stringify(m.scenario.waypoints) !== JSON.stringify((S.scenario || {}).waypoints);
       S.scenario = m.scenario || S.scenario;
       if (!S.vessel || S.vessel.name !== S.scenario.vessel) S.vessel = await api(`/vessels/${encodeURIComponent(S.scenario.vessel)}`);
       S.run.status = m.run.status;
@@ -392,6 +395,7 @@
       S.track = (h.x || []).map((x, i) => [x, h.y[i]]);
       S.series = { time: h.time || [], cte: h.cte || [], rudder: h.rudder || [], propeller: h.propeller || [] };
       if (m.snapshot) S.snap = m.snapshot;
+      if (changed) fit();
       setStatus(`run ${m.run.id}: ${m.run.status}`);
       buttons(); schedule();
     } else if (m.type === "state") {
@@ -421,6 +425,7 @@
   async function refreshRuns() {
     try {
       const runs = await api("/runs?limit=50");
+      followStart(runs);
       const sel = $("run-select");
       const keep = sel.value;
       sel.innerHTML = '<option value="">(runs)</option>';
@@ -431,6 +436,17 @@
       }
       sel.value = keep;
     } catch (e) { /* the list is a convenience */ }
+  }
+
+  // A run started over the monograph's HTTP API (GET /start) is shown as it starts, as Venus did, unless
+  // the viewer is following an active run of its own.
+  function followStart(runs) {
+    const fresh = runs.filter((r) => !S.seenRuns.has(r.id));
+    for (const r of runs) S.seenRuns.add(r.id);
+    if (!S.seenInit) { S.seenInit = true; return; }
+    const busy = S.run && ["queued", "starting", "running"].includes(S.run.status);
+    const started = fresh.find((r) => r.source === "start" && ["queued", "starting", "running"].includes(r.status));
+    if (started && !busy && !S.drag) watch(started.id);
   }
 
   // ---- interaction -----------------------------------------------------------------------------------
@@ -547,7 +563,8 @@
       setupMap();
       resize();
       await loadCase(initial);
-      refreshRuns();
+      await refreshRuns();
+      setInterval(refreshRuns, 2000);
       document.body.dataset.ready = "1";
     } catch (e) {
       setStatus(`cannot reach the server: ${e.message || e}`, true);

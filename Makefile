@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/shipsim cases
+	$(VENV)/bin/shipsim demo
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks

@@ -1,7 +1,8 @@
 """``shipsim demo``: the main job on the built-in default (what ``make demo`` runs).
 
-Until the path-following cases land here: the tanker_l186 standard manoeuvres in calm deep water at its service
-speed, with the IMO MSC.137(76) limits and the verdict of each criterion.
+The monograph's eleven path-following cases side by side with its reported figures (``shipsim cases``), then
+the tanker_l186 standard manoeuvres in calm deep water at its service speed, with the IMO MSC.137(76) limits
+and the verdict of each criterion.
 """
 
 from __future__ import annotations
@@ -16,7 +17,10 @@ def register(app: typer.Typer) -> None:
 
     @app.command()
     def demo(vessel: str = typer.Option("tanker_l186", "--vessel", help="built-in vessel or TOML path")) -> None:
-        """Run the built-in default job and print its table."""
+        """The eleven monograph cases beside the monograph's figures, then the vessel's IMO manoeuvre table."""
+        from shipsim.cli.run import print_cases_table, run_cases
+
+        print_cases_table(run_cases(runs=3), 3)
         from shipsim.maneuvers import imo_criteria
         from shipsim.vessel import load_vessel
 

@@ -290,7 +290,7 @@ class LiveRun:
         noise = self.autopilot.sensor.rng.standard_normal((m, 6))
         vp, ep, waves = self.simulator.kernel_args()
         k, code = closed_loop(  # type: ignore[call-arg]
-            self._k, m, self.scenario.dt, self._hist, self.simulator._x, vp, ep, waves, noise,
+            self._k, m, self.scenario.dt, self._hist, self.simulator.lf_array, vp, ep, waves, noise,
             *self.autopilot.kernel_args(), self.hull, self._bound,  # type: ignore[arg-type]
         )
         self._k = int(k)

@@ -109,6 +109,16 @@ def test_monograph_bodies_as_raw_text(client: TestClient) -> None:
     assert client.post("/waypoints", content=raw35, headers=h).json() == {"success": True}
 
 
+def test_a_body_not_sent_as_json_is_the_monographs_400(client: TestClient) -> None:
+    raw = json.dumps(FIG34)
+    for headers in ({}, {"Content-Type": "application/x-www-form-urlencoded"}, {"Content-Type": "text/plain"}):
+        r = client.post("/initialCondition", content=raw, headers=headers)
+        assert r.status_code == 400 and r.json()["success"] is False, (headers, r.text)
+        assert r.json()["detail"][0]["field"] == "Content-Type"
+    ok = client.post("/initialCondition", content=raw, headers={"Content-Type": "application/json; charset=utf-8"})
+    assert ok.json() == {"success": True}
+
+
 def test_shutdown_stops_every_run(client: TestClient) -> None:
     ids = [client.post("/runs", json={"case": "case03", "pace": 1.0}).json()["id"] for _ in range(2)]
     assert client.get("/shutdown").json() == {"success": True}
@@ -125,6 +135,7 @@ BAD_INITIAL = [
     ("string", {"position": {"x": "east", "y": 0, "theta": 0}, "velocity": FIG34["velocity"]}, "position.x"),
     ("u range", {"position": FIG34["position"], "velocity": {"u": 99.0, "v": 0.0, "r": 0.0}}, "velocity.u"),
     ("not an object", [1, 2, 3], "body"),
+    ("empty object", {}, "position"),
 ]
 
 

@@ -88,7 +88,19 @@ async def handle_field_error(_: Request, exc: Exception) -> JSONResponse:
     return field_error_response(exc)
 
 
-async def handle_request_validation(_: Request, exc: Exception) -> JSONResponse:
-    """Exception handler for FastAPI's ``RequestValidationError`` (bad or malformed bodies)."""
+async def handle_request_validation(request: Request, exc: Exception) -> JSONResponse:
+    """Exception handler for FastAPI's ``RequestValidationError`` (bad or malformed bodies).
+
+    A body that is not sent as JSON at all (no or another ``Content-Type``, as ``curl -d`` without ``-H``)
+    is the monograph's 400 (its Flask backend could not read it); every other bad input is 422.
+    """
     assert isinstance(exc, RequestValidationError)
+    ctype = request.headers.get("content-type", "")
+    whole_body = all(tuple(e.get("loc", ())) == ("body",) for e in exc.errors())
+    if whole_body and "json" not in ctype.lower():
+        reason = f"the body must be JSON (Content-Type: application/json), got {ctype or 'no Content-Type'}"
+        return JSONResponse(
+            status_code=400,
+            content={"success": False, "detail": [{"field": "Content-Type", "reason": reason}], "message": reason},
+        )
     return field_error_response(from_validation_errors(exc.errors()))

@@ -174,6 +174,7 @@ class RunHandle:
     interrupt: threading.Event = field(default_factory=threading.Event)
     thread: threading.Thread | None = None
     plots_pending: bool = False
+    final: dict[str, Any] | None = None
     subscribers: list[_Subscriber] = field(default_factory=list)
     lock: threading.Lock = field(default_factory=threading.Lock)
 
@@ -367,7 +368,7 @@ class RunManager:
                     break
             if not acquired:
                 self._set(h, status="interrupted" if h.interrupt.is_set() else "stopped", progress=1.0)
-                h.ready.set()
+                h.final = {"type": "end", "status": h.status, "error": None}
                 return
             self._set(h, status="starting")
             try:
@@ -375,19 +376,21 @@ class RunManager:
             except Exception as exc:  # the scenario could not be built into a run
                 self._set(h, status="error", error=f"{type(exc).__name__}: {exc}", progress=1.0)
                 h.ready.set()
-                h.publish({"type": "end", "status": "error", "error": h.error})
+                h.final = {"type": "end", "status": "error", "error": h.error}
                 return
             self._set(h, status="running")
             h.ready.set()
             self._drive(h, live)
         except Exception as exc:  # pragma: no cover - a bug in the run loop must not kill the server
             self._set(h, status="error", error=f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}")
-            h.publish({"type": "end", "status": "error", "error": h.error})
+            h.final = {"type": "end", "status": "error", "error": h.error}
         finally:
             if acquired:
                 self._slots.release()
             h.ready.set()
-            h.done.set()
+            h.done.set()  # before the end message: a subscriber that misses it sees the run ended
+            if h.final is not None:
+                h.publish(h.final)
 
     def _drive(self, h: RunHandle, live: LiveRunLike) -> None:
         dt = float(h.scenario.dt)
@@ -465,4 +468,4 @@ class RunManager:
             fields["error"] = error
         self._set(h, **fields)
         h.progress = 1.0
-        h.publish({"type": "end", "status": status, "metrics": metrics, "error": h.error})
+        h.final = {"type": "end", "status": status, "metrics": metrics, "error": h.error}

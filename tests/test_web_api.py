@@ -475,3 +475,16 @@ def test_bag_route(client: TestClient, tmp_path: Path) -> None:
     info = bag_info(tmp_path / "unzipped" / run_id)  # rosbags reads it back
     assert "/state" in {t.topic for t in info.topics}
     assert client.get(f"/runs/{run_id}/bag").status_code == 200  # the second time from the stored bag
+
+
+def test_serve_command_is_registered_and_checks_its_options() -> None:
+    from typer.testing import CliRunner
+
+    from shipsim.cli import app
+
+    runner = CliRunner()
+    assert "--data-dir" in runner.invoke(app, ["serve", "--help"]).output
+    r = runner.invoke(app, ["serve", "--port", "70000"])
+    assert r.exit_code != 0 and "port" in r.output
+    r = runner.invoke(app, ["serve", "--pace", "-1"])
+    assert r.exit_code != 0 and "pace" in r.output

@@ -128,13 +128,13 @@ def test_service_bytes_are_header_then_rosbags_body(oracle):
     req_cls, resp_cls = itf.srv_types("path_following_interfaces/srv/InitValues")
     name = "path_following_interfaces/srv/InitValues_Request"
     body = _sample(name, itf.msg_type(name))
-    req = req_cls(cdds_guid=0xACDA4AF6BBA84418, cdds_seq=1, **{f: getattr(body, f) for f in body.__annotations__})
+    req = req_cls(guid=0xACDA4AF6BBA84418, seq=1, **{f: getattr(body, f) for f in body.__annotations__})
     ours = req.serialize()
     theirs = bytes(oracle.serialize_cdr(_to_rosbags(oracle, name, body), name.replace("/srv/", "/msg/")))
     assert ours[:4] == b"\x00\x01\x00\x00" == theirs[:4]  # CDR_LE, XCDR1
     assert struct.unpack("<Qq", ours[4:20]) == (0xACDA4AF6BBA84418, 1)  # rmw_cyclonedds cdds_request_header
     assert ours[20:] == theirs[4:]
-    resp = resp_cls(cdds_guid=7, cdds_seq=9, surge=1.5, yaw=-0.25)
+    resp = resp_cls(guid=7, seq=9, surge=1.5, yaw=-0.25)
     assert resp.serialize() == b"\x00\x01\x00\x00" + struct.pack("<Qqff", 7, 9, 1.5, -0.25)
 
 

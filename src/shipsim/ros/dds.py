@@ -237,7 +237,7 @@ class Service:
             time.sleep(0.002)
 
     def _on_request(self, req: Any) -> None:
-        resp = self.resp_cls(cdds_guid=req.cdds_guid, cdds_seq=req.cdds_seq)
+        resp = self.resp_cls(guid=req.guid, seq=req.seq)
         self.handler(req, resp)
         self._client_matched(req.sample_info.publication_handle)
         self.writer.write(resp)
@@ -277,11 +277,11 @@ class Client:
         if not self.wait_for_service(timeout_s):
             raise ServiceTimeoutError(f"service {self.name!r} is not available after {timeout_s} s")
         self.seq += 1
-        self.writer.write(self.req_cls(cdds_guid=self.guid, cdds_seq=self.seq, **fields))
+        self.writer.write(self.req_cls(guid=self.guid, seq=self.seq, **fields))
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
             self._ws.wait(int(max(deadline - time.monotonic(), 0.001) * 1e9))
             for s in self.reader.take(N=16, condition=self._cond):
-                if s.cdds_guid == self.guid and s.cdds_seq == self.seq:
+                if s.guid == self.guid and s.seq == self.seq:
                     return s
         raise ServiceTimeoutError(f"service {self.name!r} did not answer request {self.seq} within {timeout_s} s")

@@ -5,7 +5,9 @@ Every type here is built from :mod:`shipsim.ros.msgdefs` (the ``.msg`` / ``.srv`
 * messages become ``cyclonedds`` ``IdlStruct`` dataclasses named as rmw_cyclonedds names them,
   ``pkg::msg::dds_::Type_``, so a ROS 2 node matches them by type name;
 * a service becomes ``pkg::srv::dds_::Name_Request_`` / ``Name_Response_`` with rmw_cyclonedds' request
-  header (``uint64 guid; int64 seq``) in front of the ROS fields (``cdds_guid``, ``cdds_seq`` below);
+  header (``uint64 guid; int64 seq``, fields ``guid`` and ``seq``) in front of the ROS fields.  The names
+  matter only between Python peers (which exchange XTypes type information, so member names must agree); they
+  are those of ros2-interop.md's verified sketch.  A ``.srv`` field named ``guid`` or ``seq`` is rejected;
 * :func:`rihs01` is ROS 2's type hash (rosidl ``calculate_type_hash``: the type description without defaults,
   ``json.dumps``, SHA-256), with ``char`` hashed as ``uint8`` as rosidl does.
 
@@ -23,13 +25,14 @@ from typing import Any
 from cyclonedds.idl import IdlMeta, IdlStruct
 from cyclonedds.idl import types as t
 
+from shipsim.errors import ConfigError
 from shipsim.ros.msgdefs import FieldDef, MsgDef, Registry, load_registry
 
 _SEQUENCE: Any = t.sequence  # the cyclonedds generics, typed loosely (mypy cannot index them)
 _ARRAY: Any = t.array
 _BOUNDED_STR: Any = t.bounded_str
 
-HEADER_FIELDS = ("cdds_guid", "cdds_seq")
+HEADER_FIELDS = ("guid", "seq")
 """Names of rmw_cyclonedds' request header fields in our service structs."""
 
 PRECISE_PACKAGE = "shipsim_lockstep"
@@ -107,6 +110,9 @@ class TypeFactory:
         namespace: dict[str, Any] = dict(IdlMeta.__prepare__(class_name, (IdlStruct,), typename=typename))
         ann = namespace["__annotations__"]
         if header:
+            clash = [f.name for f in m.fields if f.name in HEADER_FIELDS]
+            if clash:
+                raise ConfigError(f"{m.name}: field name(s) {clash} clash with the rmw_cyclonedds request header")
             ann[HEADER_FIELDS[0]] = t.uint64
             ann[HEADER_FIELDS[1]] = t.int64
             namespace[HEADER_FIELDS[0]] = 0

@@ -140,3 +140,14 @@ def test_encounter_frequency() -> None:
     assert e.encounter_frequency(5.0, math.pi) == pytest.approx(wp - wp**2 * 5.0 / 9.80665)
     assert e.encounter_frequency(5.0, math.pi / 2) == pytest.approx(wp)
     assert load_environment("calm").encounter_frequency(5.0, 0.0) == 0.0
+
+
+def test_a_current_wind_or_sea_without_a_direction_is_rejected() -> None:
+    """Review fix: a file giving a current, wind or sea without toward_deg or from_deg used to be read as
+    'toward east' silently.  The key names the convention, so a missing one is an error naming the field;
+    a section with zero speed / height needs none."""
+    for section, body in (("current", {"speed": 1.0}), ("wind", {"speed": 8.0}), ("waves", {"height": 2.0})):
+        with pytest.raises(ConfigError, match=rf"{section}.*toward_deg.*from_deg"):
+            environment_from_dict({section: body})
+    calm = environment_from_dict({"current": {"speed": 0.0}, "wind": {}, "waves": {"height": 0.0}})
+    assert calm.is_calm

@@ -1,8 +1,9 @@
 """Environment configuration: uniform current, steady wind and a long-crested JONSWAP sea (TOML, validated).
 
-Directions: each sub-model takes exactly one of ``toward_deg`` (direction of travel, degrees from east
-counterclockwise, the monograph's "acting at") or ``from_deg`` (nautical: where it comes from, degrees clockwise
-from north).  Internally, :attr:`direction` is always "toward", radians from east counterclockwise.
+Directions: each sub-model with a non-zero speed or height takes exactly one of ``toward_deg`` (direction of
+travel, degrees from east counterclockwise, the monograph's "acting at") or ``from_deg`` (nautical: where it
+comes from, degrees clockwise from north).  Internally, :attr:`direction` is always "toward", radians from east
+counterclockwise.
 """
 
 from __future__ import annotations
@@ -32,7 +33,16 @@ class _Directional(BaseModel):
             val = getattr(self, key)
             if val is not None and not math.isfinite(val):
                 raise ValueError(f"{key} must be finite, got {val}")
+        if self._magnitude() > 0.0 and self.toward_deg is None and self.from_deg is None:
+            raise ValueError(
+                "a direction is required: give toward_deg (deg from east CCW, toward) or from_deg "
+                "(nautical, deg clockwise from north, from)"
+            )
         return self
+
+    def _magnitude(self) -> float:
+        """Speed (m/s) or height (m): a direction is required when it is > 0."""
+        return 0.0
 
     @property
     def direction(self) -> float:
@@ -47,12 +57,18 @@ class Current(_Directional):
 
     speed: float = Field(default=0.0, ge=0.0, le=10.0, description="m/s")
 
+    def _magnitude(self) -> float:
+        return self.speed
+
 
 class Wind(_Directional):
     """Steady uniform wind at 10 m (blows toward :attr:`direction`)."""
 
     speed: float = Field(default=0.0, ge=0.0, le=60.0, description="m/s")
     air_density: float = Field(default=1.224, gt=0.0, description="kg/m^3")
+
+    def _magnitude(self) -> float:
+        return self.speed
 
 
 class Waves(_Directional):
@@ -64,6 +80,9 @@ class Waves(_Directional):
     components: int = Field(default=24, ge=1, le=400, description="number of harmonic components")
     omega_min_ratio: float = Field(default=0.55, gt=0.0, lt=1.0, description="lowest frequency / peak frequency")
     omega_max_ratio: float = Field(default=2.6, gt=1.0, le=10.0, description="highest frequency / peak frequency")
+
+    def _magnitude(self) -> float:
+        return self.height
 
 
 class Environment(BaseModel):

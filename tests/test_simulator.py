@@ -118,6 +118,27 @@ def test_wind_and_drift_push_downwind() -> None:
     assert _steps(head, 600, 0.0, n)[-1, 3] < TANKER.service_speed - 0.01
 
 
+def test_wind_loads_vanish_continuously_with_the_wind() -> None:
+    """Review fix.  The straight-ahead resistance X_|u|u (R'_0) is the ship's resistance in still air (the calm
+    closed form above); the wind load is the change from still air, F(apparent wind) - F(-ship velocity).  It
+    used to be F(apparent wind) when the wind was non-zero and 0 in calm, so a 1e-6 m/s wind slowed the tanker
+    by 0.08 m/s (1.1 %).  Oracle: continuity in the wind speed -> the calm closed form (Vessel.steady_speed);
+    tolerance 1e-6 relative (convergence of the surge after 3000 s, time constant about 500 s, from 1 %)."""
+    n = TANKER.self_propulsion_rev_s(TANKER.service_speed)
+    u_calm = TANKER.steady_speed(n)
+    for toward in (0.0, 90.0, 180.0):
+        env = environment_from_dict({"wind": {"speed": 1e-6, "toward_deg": toward}})
+        sim = Simulator(TANKER, env, record=False)
+        sim.reset(ShipState(u=0.99 * u_calm, propeller=n))
+        lf = _steps(sim, 30000, 0.0, n)
+        assert lf[-1, 3] == pytest.approx(u_calm, rel=1e-6)
+    # a following wind at the ship's speed: no apparent wind, so the still-air drag in X_|u|u is given back
+    env = environment_from_dict({"wind": {"speed": u_calm, "toward_deg": 0.0}})
+    sim = Simulator(TANKER, env, record=False)
+    sim.reset(ShipState(u=u_calm, propeller=n))
+    assert _steps(sim, 3000, 0.0, n)[-1, 3] > u_calm + 0.01
+
+
 def test_actuator_saturation_and_rate_limits() -> None:
     """Rudder moves at 2.32 deg/s up to 35 deg; propeller at max_rate up to max_rev_s (vessel file limits)."""
     sim = Simulator(TANKER, CALM, dt=0.1)

@@ -14,7 +14,8 @@ Physics of the right-hand side (docs/vessel-model.md): the MMG model acts on the
 (u - u_c, v - v_c, r) for a uniform steady current; the rigid-body and added-mass equations hold in the relative
 velocity for such a current (Fossen 2011, property 8.1), and the ground-frame velocity derivative adds the rotation
 of the current vector in the body frame, d(u_c, v_c)/dt = (r v_c, -r u_c).  Wind (Blendermann 1994) acts on the
-velocity relative to the air, wave drift on the wave direction relative to the bow.
+velocity relative to the air, as the change from still air (the resistance R'_0 / X_|u|u is that in still air),
+wave drift on the wave direction relative to the bow.
 """
 
 from __future__ import annotations
@@ -111,10 +112,13 @@ def rhs(
     wx = ep[EP_WIND_E]
     wy = ep[EP_WIND_N]
     if wx != 0.0 or wy != 0.0:
+        # the change from still air: X_|u|u (R'_0) is the resistance in still air, which already holds the
+        # air drag of the ship's own motion, so F(apparent) - F(-u, -v); continuous as the wind -> 0
         ua = wx * ct + wy * st - u
         va = -wx * st + wy * ct - v
         xw, yw, nw = wind_loads(ua, va, ep[EP_RHO_AIR], vp)
-        xw_s, yw_s, nw_s = _body_to_model(xw, yw, nw)
+        x0, y0, n0 = wind_loads(-u, -v, ep[EP_RHO_AIR], vp)
+        xw_s, yw_s, nw_s = _body_to_model(xw - x0, yw - y0, nw - n0)
         X += xw_s
         Y += yw_s
         N += nw_s

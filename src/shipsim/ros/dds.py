@@ -137,9 +137,10 @@ class Node:
         return w
 
     def create_reader(self, dds_name: str, cls: Any, user_data: str,
-                      callback: Callable[[Any], None] | None = None) -> DataReader:
-        """A DataReader with ROS default QoS; ``callback(sample)`` runs from :meth:`spin_once`."""
-        r = DataReader(self.dp, self._topic(dds_name, cls), qos=ros_qos(user_data))
+                      callback: Callable[[Any], None] | None = None, depth: int = 10) -> DataReader:
+        """A DataReader with ROS default QoS (history ``depth``, 10 by default); ``callback(sample)`` runs from
+        :meth:`spin_once`."""
+        r = DataReader(self.dp, self._topic(dds_name, cls), qos=ros_qos(user_data, depth=depth))
         self._all_readers.append(r)
         self.reader_topics.append((dds_name, r))
         if callback is not None:
@@ -156,11 +157,12 @@ class Node:
                                   f"typehash={rostypes.rihs01(msgtype)};")
 
     def subscription(self, topic: str, msgtype: str, callback: Callable[[Any], None],
-                     precise: bool = False) -> DataReader:
-        """A ROS subscription; ``callback(msg)`` for every sample."""
+                     precise: bool = False, depth: int = 10) -> DataReader:
+        """A ROS subscription; ``callback(msg)`` for every sample.  A recorder passes a large ``depth`` so a
+        burst is never overwritten before it is taken (history depth never blocks matching)."""
         name = LOCKSTEP_PREFIX + "/" + topic.lstrip("/") if precise else topic
         return self.create_reader(dds_topic_name(name), rostypes.msg_type(msgtype, precise),
-                                  f"typehash={rostypes.rihs01(msgtype)};", callback)
+                                  f"typehash={rostypes.rihs01(msgtype)};", callback, depth)
 
     def service(self, name: str, srvtype: str, handler: Callable[[Any, Any], None]) -> Service:
         """A ROS service server; ``handler(request, response)`` fills the response in place."""

@@ -34,6 +34,10 @@ DATA_TOPICS = ("/state", "/simulated_state", "/filtered_state", "/desired_yaw_an
                "/propeller_thrust", "/rudder_angle", "/propeller_rotation")
 
 
+RECORD_DEPTH = 100_000
+"""History depth of the launcher's recording readers: it observes without gating the graph, so it may lag."""
+
+
 class NodeDiedError(ShipsimError, RuntimeError):
     """A node process exited during the run; the message names it and the cause."""
 
@@ -165,7 +169,8 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
         rec = Recorder()
         finished = {"flag": False}
         for t in DATA_TOPICS:
-            node.subscription(t, convert.TOPIC_TYPES[t], (lambda tt: lambda m: rec.add(tt, m))(t), precise=lockstep)
+            node.subscription(t, convert.TOPIC_TYPES[t], (lambda tt: lambda m: rec.add(tt, m))(t), precise=lockstep,
+                              depth=RECORD_DEPTH)
         node.subscription("/shutdown", convert.BOOL, lambda m: finished.__setitem__("flag", True))
         shutdown_pub = node.publisher("/shutdown", convert.BOOL)
         end_pub = node.publisher("/end", convert.BOOL)
@@ -183,7 +188,7 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
                         last_t["ns"] = round(m.time * 1e9)
                     assert bag is not None
                     bag.write(tt, last_t["ns"], m.serialize())
-                node.subscription(t, convert.TOPIC_TYPES[t], _rec)
+                node.subscription(t, convert.TOPIC_TYPES[t], _rec, depth=RECORD_DEPTH)
         clients = {s: node.client(s, convert.INIT_VALUES) for s in
                    ("/init_setpoints", "/init_surge_control", "/init_yaw_control", "/init_simul")}
         node.publish_graph()
@@ -211,34 +216,39 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
         req["surge"], req["yaw"] = sc_resp.surge, yc_resp.yaw
         t_start = time.monotonic()
         clients["/init_simul"].call(**req)
-        dt = scenario.dt
-        max_steps = math.floor(scenario.time_limit_s / dt + 1e-9)
+        n_max = math.floor(scenario.time_limit_s / scenario.dt + 1e-9) + 1  # rows, as shipsim.run
         status = "running"
+        rows = 0
         last_progress, last_len = time.monotonic(), 0
+
+        def settle(seconds: float) -> None:
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                node.spin_once(0.02)
+
         try:
             while True:
                 node.spin_once(0.05)
-                n_state = len(rec.rows["/state"])
-                if n_state != last_len:
-                    last_len, last_progress = n_state, time.monotonic()
+                n_des = len(rec.rows["/desired_yaw_angle"])
+                if n_des != last_len:
+                    last_len, last_progress = n_des, time.monotonic()
                 if finished["flag"]:
-                    status = "finished"
+                    settle(0.2)  # the guidance stops at the step it finished: its outputs count the rows
+                    status, rows = "finished", len(rec.rows["/desired_yaw_angle"])
                     break
-                if n_state > max_steps:
-                    status = "time_limit"
+                if n_des >= n_max:
+                    settle(0.1)
+                    status = "finished" if finished["flag"] else "time_limit"
+                    rows = n_max
                     end_pub.write(convert.bool_msg(True))
                     break
                 check_alive()
                 if time.monotonic() - last_progress > stall_timeout_s:
-                    raise LaunchTimeoutError(f"no new state for {stall_timeout_s} s (last at step {n_state})")
+                    raise LaunchTimeoutError(f"no new guidance output for {stall_timeout_s} s (at step {n_des})")
         except KeyboardInterrupt:
-            status = "stopped"
-        # collect what is still in flight for the last step
-        settle = time.monotonic() + 0.3
-        while time.monotonic() < settle:
-            node.spin_once(0.02)
+            status, rows = "stopped", len(rec.rows["/desired_yaw_angle"])
         wall = time.monotonic() - t_start
-        return _result(scenario, seed, rec, status, wall, lockstep)
+        return _result(scenario, seed, rec, status, rows, wall, lockstep)
     finally:
         _stop(procs, (lambda: shutdown_pub.write(convert.bool_msg(True))) if shutdown_pub is not None else None)
         if bag is not None:
@@ -264,23 +274,23 @@ def _wait_matched(node: Node, procs: list[NodeProcess], check_alive: Callable[[]
     raise LaunchTimeoutError("the node graph did not wire up in time")
 
 
-def _result(sc: Scenario, seed: int, rec: Recorder, status: str, wall_s: float, lockstep: bool) -> Any:
-    """A RunResult from the recorded messages (metrics as the in-process loop computes them)."""
-    from shipsim import metrics
+def _result(sc: Scenario, seed: int, rec: Recorder, status: str, rows: int, wall_s: float, lockstep: bool) -> Any:
+    """A RunResult from the recorded messages, its metrics computed as :class:`shipsim.run.LiveRun` does."""
+    from shipsim.metrics import METRIC_NOUT, MO_CTE, MO_WE, metric_step, summarize
     from shipsim.results import TIMESERIES_COLUMNS, RunResult, RunStatus
+    from shipsim.run import hull_points
     from shipsim.vessel import load_vessel
 
     r = rec.rows
-    n = len(r["/state"])
+    n = min(rows, len(r["/state"]), len(r["/desired_yaw_angle"]))
     cols: dict[str, np.ndarray] = {c: np.full(n, np.nan) for c in TIMESERIES_COLUMNS}
 
     def fill(topic: str, names: tuple[str, ...], idx: tuple[int, ...]) -> None:
         if not r[topic]:
             return
-        arr = np.asarray(r[topic], dtype=np.float64)
-        k = min(len(arr), n)
+        arr = np.asarray(r[topic][:n], dtype=np.float64)
         for name, j in zip(names, idx, strict=True):
-            cols[name][:k] = arr[:k, j]
+            cols[name][: len(arr)] = arr[:, j]
 
     fill("/state", ("x", "y", "theta", "u", "v", "r", "time"), (0, 1, 2, 3, 4, 5, 6))
     fill("/simulated_state", ("x_s", "y_s", "theta_s", "u_s", "v_s", "r_s"), (0, 1, 2, 3, 4, 5))
@@ -291,16 +301,29 @@ def _result(sc: Scenario, seed: int, rec: Recorder, status: str, wall_s: float, 
     fill("/rudder_angle", ("rudder_cmd",), (0,))
     fill("/propeller_rotation", ("propeller_cmd",), (0,))
     vessel = load_vessel(sc.vessel)
-    meter = metrics.PathErrorMeter(sc.waypoint_array(), metrics.centreline_points(vessel.L_pp))
-    m = int(np.sum(np.isfinite(cols["waypoint"])))
-    for i in range(m):
-        cols["cte"][i], cols["we"][i] = meter.step(cols["x"][i], cols["y"][i], cols["theta"][i], cols["waypoint"][i])
+    hull = hull_points(vessel)
+    wps = np.ascontiguousarray(sc.waypoint_array(), dtype=np.float64)
+    mout = np.empty(METRIC_NOUT)
+    for i in range(n):
+        metric_step(wps, hull, cols["x"][i], cols["y"][i], cols["theta"][i], cols["waypoint"][i], mout)
+        cols["cte"][i], cols["we"][i] = mout[MO_CTE], mout[MO_WE]
     ts = pd.DataFrame(cols)
-    last = max(m - 1, 0)
-    ate = metrics.along_track_error(cols["x"][last], cols["y"][last], sc.waypoint_array()) if n else math.nan
-    mets = metrics.summarize(cols["cte"][:m], cols["we"][:m], ate=ate, R_w_final=sc.R_w_final, beam=vessel.beam,
-                             finish_time_s=float(cols["time"][last]) if status == "finished" and n else None)
-    sim_time = float(cols["time"][n - 1]) if n else 0.0
+    ts["waypoint"] = ts["waypoint"].astype(np.int64)
+    last_t = float(cols["time"][n - 1]) if n else None
+    ate = math.hypot(cols["x"][n - 1] - wps[-1, 0], cols["y"][n - 1] - wps[-1, 1]) if n else math.nan
+    mets = summarize(ts["cte"].to_numpy(), ts["we"].to_numpy(), ate=ate, R_w_final=sc.R_w_final, beam=vessel.beam,
+                     finish_time_s=last_t)
+    fin = status == "finished"
+    mets["reached_final"] = fin
+    mets["finish_time_s"] = last_t if (fin and n) else None
+    mets["success"] = bool(fin and mets["cte_mean"] < 0.5 * vessel.beam)
+    mets["along_track_error"] = mets.pop("ate")
+    mets["steps"] = n
+    mets["sim_time_s"] = last_t or 0.0
+    sim_time = last_t or 0.0
     extra = {"wall_s": wall_s, "steps": n, "realtime_factor": sim_time / wall_s if wall_s > 0 else math.nan,
              "mode": "lockstep" if lockstep else "paced"}
-    return RunResult(scenario=sc, seed=seed, status=RunStatus(status), metrics=mets, timeseries=ts, extra=extra)
+    message = {"finished": "reached the final waypoint", "stopped": "ended by the user"}.get(
+        status, f"time limit {sc.time_limit_s:g} s reached")
+    return RunResult(scenario=sc, seed=seed, status=RunStatus(status), metrics=mets, timeseries=ts, message=message,
+                     extra=extra)

@@ -81,31 +81,45 @@ class GraphNode:
         self.node.subscription("/shutdown", convert.BOOL, self._on_shutdown)
         self.warm()
 
+    block_names: tuple[str, ...] = ()
+    """The blocks (attributes of :class:`~shipsim.ros.blocks.Blocks`) this node steps."""
+
+    def _save_pristine(self) -> None:
+        self._pristine = {n: getattr(self.blocks, n).state_array.copy() for n in self.block_names
+                          if hasattr(getattr(self.blocks, n), "state_array")}
+
+    def restore(self) -> None:
+        """Put this node's blocks back in their as-built state (a new run starts as a fresh in-process run)."""
+        for n, arr in self._pristine.items():
+            getattr(self.blocks, n).state_array[:] = arr
+        if "sensor" in self.block_names:
+            self.blocks.sensor.reset()  # the noise stream restarts from the run's sensor seed
+
     def warm(self) -> None:
-        """Run the block once on dummy inputs and reset it, so compiled kernels load before the run starts."""
+        """Step the blocks once on dummy inputs, then restore them, so compiled kernels are loaded before the run
+        (a first call costs up to seconds)."""
+        self._save_pristine()
         b = self.blocks
         one = np.array([1.0, 1.0, 1.0, 1.0, 0.0, 0.0])
-        if isinstance(self, SimulatorNode):
-            b.simulator.step(0.0, 1.0)
-            b.simulator.reset()
-        elif isinstance(self, GpsImuNode):
-            b.sensor.step(one)
-            b.sensor.reset()
-        elif isinstance(self, WaveFilterNode):
-            b.filter.step(one)
-            b.filter.reset()
-        elif isinstance(self, LosGuidanceNode):
-            b.guidance.step(1.0, 1.0, 1.0, 1.0, 0.0)
-            b.guidance.reset()
-        elif isinstance(self, YawControllerNode):
-            b.yaw.step(1.0, 0.0, 1.0)
-            b.yaw.reset()
-        elif isinstance(self, SurgeControllerNode):
-            b.surge.step(1.0, 0.0, 1.0, 2.0, 1, 700.0, 0.5)
-            b.surge.reset()
-        elif isinstance(self, ControlAllocationNode):
-            b.allocation.step(1e5, 1.0)
-            b.allocation.reset()
+        for n in self.block_names:
+            if n == "sensor":
+                b.sensor.step(one)
+            elif n == "filter":
+                b.filter.step(one)
+            elif n == "guidance":
+                b.guidance.step(1.0, 1.0, 1.0, 1.0, 0.0)
+            elif n == "yaw":
+                b.yaw.step(1.0, 0.0, 1.0)
+            elif n == "surge":
+                b.surge.step(1.0, 0.0, 1.0, 2.0, 1, 700.0, 0.5)
+            elif n == "allocation":
+                b.allocation.step(1e5, 1.0)
+            elif n == "simulator":
+                b.simulator.step(0.0, 1.0)
+        self.restore()
+        if "simulator" in self.block_names:
+            ini = self.scenario.initial
+            b.simulator.reset(ShipState(x=ini.x, y=ini.y, theta=ini.theta, u=ini.u, v=ini.v, r=ini.r))
 
     def _on_shutdown(self, _msg: Any) -> None:
         log(self.ros_name, "shutdown requested")
@@ -162,6 +176,7 @@ class SimulatorNode(GraphNode):
     """
 
     ros_name = "pydyna_simple_node"
+    block_names = ("simulator",)
 
     def __init__(self, scenario: Scenario, seed: int | None = None, precise: bool = False,
                  blocks: Blocks | None = None, pace: float = 0.0) -> None:
@@ -257,6 +272,7 @@ class GpsImuNode(GraphNode):
     """gps_imu_simul (E.3): ``state`` -> ``simulated_state`` (GPS/IMU noise from the scenario's seed)."""
 
     ros_name = "gps_imu_simulator_node"
+    block_names = ("sensor",)
 
     def __init__(self, *a: Any, **kw: Any) -> None:
         super().__init__(*a, **kw)
@@ -265,7 +281,7 @@ class GpsImuNode(GraphNode):
 
     def _on_state(self, m: Any) -> None:
         if m.time == 0.0:
-            self.blocks.sensor.reset()
+            self.restore()
         z = self.blocks.sensor.step(_state6(m))
         self.send("/simulated_state", _state_maker(z, m.time))
 
@@ -274,6 +290,7 @@ class WaveFilterNode(GraphNode):
     """wave_filter (E.7): ``simulated_state`` -> ``filtered_state`` (notch + low-pass, streaming)."""
 
     ros_name = "wave_filter_node"
+    block_names = ("filter",)
 
     def __init__(self, *a: Any, **kw: Any) -> None:
         super().__init__(*a, **kw)
@@ -282,7 +299,7 @@ class WaveFilterNode(GraphNode):
 
     def _on_state(self, m: Any) -> None:
         if m.time == 0.0:
-            self.blocks.filter.reset()
+            self.restore()
         f = self.blocks.filter.step(_state6(m))
         self.send("/filtered_state", _state_maker(f, m.time))
 
@@ -306,6 +323,7 @@ class LosGuidanceNode(GraphNode):
     ``desired_surge_velocity`` (Control); publishes ``shutdown`` when finished (``on_finish="end"``: ``end``)."""
 
     ros_name = "los_guidance_node"
+    block_names = ("guidance",)
 
     def __init__(self, *a: Any, on_finish: str = "shutdown", **kw: Any) -> None:
         super().__init__(*a, **kw)
@@ -336,6 +354,8 @@ class LosGuidanceNode(GraphNode):
         if not self.initialised:
             log(self.ros_name, "has not received waypoints yet, will ignore listened state")
             return
+        if self.done:
+            return  # finished: the graph stops at this step, as the in-process loop does
         o = self.blocks.guidance.step(m.position.x, m.position.y, m.position.theta, m.velocity.u, m.velocity.v)
         self.send("/desired_yaw_angle", lambda p: convert.control_msg(o.theta_d, o.leg_length, o.waypoint_index, p))
         self.send("/desired_surge_velocity",
@@ -351,6 +371,7 @@ class YawControllerNode(GraphNode):
     (rad, positive turns the ship to port, as :mod:`shipsim.conventions`)."""
 
     ros_name = "yaw_controller_node"
+    block_names = ("yaw",)
 
     def __init__(self, *a: Any, **kw: Any) -> None:
         super().__init__(*a, **kw)
@@ -381,6 +402,7 @@ class SurgeControllerNode(GraphNode):
     ``propeller_thrust`` (N)."""
 
     ros_name = "surge_controller_node"
+    block_names = ("surge",)
 
     def __init__(self, *a: Any, **kw: Any) -> None:
         super().__init__(*a, **kw)
@@ -421,6 +443,7 @@ class ControlAllocationNode(GraphNode):
     """control_allocation (E.2): ``propeller_thrust`` + ``filtered_state`` -> ``propeller_rotation`` (rev/s)."""
 
     ros_name = "control_allocation_node"
+    block_names = ("allocation",)
 
     def __init__(self, *a: Any, **kw: Any) -> None:
         super().__init__(*a, **kw)

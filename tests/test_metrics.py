@@ -141,6 +141,26 @@ def test_leg_switching_inside_and_after_areas():
     assert out[MO_ATE] == pytest.approx(math.hypot(520.0, 495.0))
 
 
+def test_leg_rule_after_a_sharp_turn_measures_against_the_new_leg():
+    """Review fix.  E.4's rule (previous leg while the ship has not passed the orthogonal line through the
+    corner waypoint) was written for the monograph's gentle turns (at most ~25 deg).  After a turn of 90 deg
+    or more a ship sailing the new leg on the inside of the corner never passes that line, and its cte was
+    measured against the previous leg: 490 m for a ship 10 m from its path below, up to 1.4 km on a U-turn
+    path.  Rule now: in that region the previous leg is kept unless the ship is already along the new leg
+    (past the corner's orthogonal to the new leg) and nearer to the new leg's line.  Oracle: plane geometry."""
+    square = [[0.0, 0.0, 2.0], [1000.0, 0.0, 3.0], [1000.0, 1000.0, 3.0], [0.0, 1000.0, 3.0]]
+    out = _one(square, 510.0, 990.0, idx=3)  # on the west-going leg, 10 m south of it (inside the corner)
+    assert out[MO_LEG] == 3 and out[MO_CTE] == pytest.approx(-10.0)
+    out = _one(square, 960.0, 240.0, idx=2)  # on the north-going leg, 40 m west of it
+    assert out[MO_LEG] == 2 and out[MO_CTE] == pytest.approx(40.0)
+    hairpin = [[0.0, 0.0, 2.0], [1000.0, 0.0, 3.0], [0.0, 300.0, 3.0]]  # a 163 deg turn
+    out = _one(hairpin, 500.0, 160.0, idx=2)  # 10 m north of the return leg y = 300 - 0.3 x
+    assert out[MO_LEG] == 2 and out[MO_CTE] == pytest.approx(10.0 / math.hypot(1.0, 0.3))
+    # still the previous leg while the ship is nearer to it, as E.4 (switched early inside R_w)
+    out = _one(square, 985.0, -3.0, idx=2)
+    assert out[MO_LEG] == 1 and out[MO_CTE] == pytest.approx(-3.0)
+
+
 def test_meter_and_batch_agree():
     wps = np.array([[0.0, 0.0, 2.0], [500.0, 500.0, 3.0], [1000.0, 1000.0, 4.0]])
     rng = np.random.default_rng(3)

@@ -14,7 +14,12 @@ Per-step kernel (``@numba.njit(cache=True)``, stateless)::
 Leg rule (the inside/after areas of figure 25): with current index k > 1, while the ship has not yet passed
 the line through waypoint k-1 orthogonal to the previous leg ((p - w_k-1) . (w_k-1 - w_k-2) < 0, it switched
 early because it entered R_w), the errors are measured against the previous leg w_k-2 -> w_k-1; otherwise
-against the current leg w_k-1 -> w_k.
+against the current leg w_k-1 -> w_k.  One exception, outside E.4: if in that region the ship is already along
+the new leg ((p - w_k-1) . (w_k - w_k-1) > 0) and nearer to the new leg's line, the new leg is used.  E.4's rule
+was written for the monograph's gentle turns (at most ~25 deg); after a turn of 90 deg or more a ship sailing the
+new leg on the inside of the corner never passes the orthogonal line, and E.4 would measure it against the old
+leg for the whole new leg (hundreds of metres of "error" for a ship on its path).  On the eleven cases the
+exception changes cte_mean by less than 0.01 m.
 
 Sign (E.4 ``calc_intercept``): positive when the ship is "above" the line, i.e. on its side of larger y
 (north); for an exactly north-south line, positive on the west side.  The sign therefore does not depend on
@@ -75,18 +80,25 @@ def metric_step(
         k = 1
     if k > n - 1:
         k = n - 1
-    if k > 1:
-        dot = (x - waypoints[k - 1, 0]) * (waypoints[k - 1, 0] - waypoints[k - 2, 0]) + (
-            y - waypoints[k - 1, 1]
-        ) * (waypoints[k - 1, 1] - waypoints[k - 2, 1])
-        if dot < 0.0:  # still inside the previous leg's area
-            k -= 1
     x0 = waypoints[k - 1, 0]
     y0 = waypoints[k - 1, 1]
     x1 = waypoints[k, 0]
     y1 = waypoints[k, 1]
     nx, ny = line_normal(x0, y0, x1, y1)
     cte = (x - x0) * nx + (y - y0) * ny
+    if k > 1:
+        xp = waypoints[k - 2, 0]
+        yp = waypoints[k - 2, 1]
+        passed = (x - x0) * (x0 - xp) + (y - y0) * (y0 - yp)  # along the previous leg, past its end
+        if passed < 0.0:  # still inside the previous leg's area (E.4)
+            along_new = (x - x0) * (x1 - x0) + (y - y0) * (y1 - y0)
+            pnx, pny = line_normal(xp, yp, x0, y0)
+            cte_prev = (x - xp) * pnx + (y - yp) * pny
+            # ... unless already along the new leg and nearer to it (after a sharp turn, see the docstring)
+            if not (along_new > 0.0 and abs(cte) < abs(cte_prev)):
+                k -= 1
+                nx, ny = pnx, pny
+                cte = cte_prev
     c = math.cos(theta)
     s = math.sin(theta)
     we = cte

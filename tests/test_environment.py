@@ -151,3 +151,11 @@ def test_a_current_wind_or_sea_without_a_direction_is_rejected() -> None:
             environment_from_dict({section: body})
     calm = environment_from_dict({"current": {"speed": 0.0}, "wind": {}, "waves": {"height": 0.0}})
     assert calm.is_calm
+
+
+def test_a_finite_water_depth_is_rejected_not_ignored() -> None:
+    """Review fix: only deep water is modelled (deep-water dispersion, no shallow-water hull terms); a finite
+    water_depth used to be accepted and silently ignored."""
+    with pytest.raises(ConfigError, match=r"water_depth.*deep water"):
+        environment_from_dict({"water_depth": 20.0})
+    assert math.isinf(environment_from_dict({}).water_depth)

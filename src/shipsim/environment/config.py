@@ -92,10 +92,19 @@ class Environment(BaseModel):
 
     name: str = "unnamed"
     description: str = ""
-    water_depth: float = Field(default=math.inf, gt=0.0, description="m (only deep water is modelled)")
+    water_depth: float = Field(default=math.inf, gt=0.0, description="m (only deep water is modelled: inf)")
     current: Current = Current()
     wind: Wind = Wind()
     waves: Waves = Waves()
+
+    @model_validator(mode="after")
+    def _deep_water_only(self) -> Environment:
+        if math.isfinite(self.water_depth):
+            raise ValueError(
+                f"water_depth = {self.water_depth} m: only deep water is modelled (deep-water wave dispersion, no "
+                "shallow-water hull terms); omit the key"
+            )
+        return self
 
     @property
     def wave_peak_frequency(self) -> float:

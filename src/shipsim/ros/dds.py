@@ -19,6 +19,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+from cyclonedds._clayer import ddspy_take, ddspy_write
 from cyclonedds.core import InstanceState, Policy, Qos, ReadCondition, SampleState, ViewState, WaitSet
 from cyclonedds.domain import Domain, DomainParticipant
 from cyclonedds.pub import DataWriter
@@ -111,6 +112,7 @@ class Node:
         self.waitset = WaitSet(self.dp)
         self._topics: dict[str, Topic] = {}
         self._readers: list[tuple[DataReader, ReadCondition, Callable[[Any], None]]] = []
+        self._raw_readers: list[tuple[DataReader, Callable[[Any], None], rostypes.FlatCodec | None]] = []
         self._writers: list[DataWriter] = []
         self._all_readers: list[DataReader] = []
         self.reader_topics: list[tuple[str, DataReader]] = []
@@ -164,6 +166,27 @@ class Node:
         return self.create_reader(dds_topic_name(name), rostypes.msg_type(msgtype, precise),
                                   f"typehash={rostypes.rihs01(msgtype)};", callback, depth)
 
+    def raw_publisher(self, topic: str, msgtype: str, precise: bool = False, lazy: bool = False) -> RawWriter:
+        """A publisher that writes value tuples through the type's :class:`~shipsim.ros.rostypes.FlatCodec`
+        (the same bytes as the IdlStruct, without building one).  ``lazy``: skip writing while no reader is
+        matched (checked every :data:`RawWriter.RECHECK` writes)."""
+        return RawWriter(self.publisher(topic, msgtype, precise), rostypes.flat_codec(msgtype, precise), lazy)
+
+    def raw_subscription(self, topic: str, msgtype: str, callback: Callable[[Any], None], precise: bool = False,
+                         depth: int = 10, as_bytes: bool = False) -> DataReader:
+        """A subscription whose ``callback`` gets the value tuple of each sample (``as_bytes``: the sample's CDR
+        bytes, header included, as a bag stores them)."""
+        name = LOCKSTEP_PREFIX + "/" + topic.lstrip("/") if precise else topic
+        dds_name = dds_topic_name(name)
+        cls = rostypes.msg_type(msgtype, precise)
+        r = DataReader(self.dp, self._topic(dds_name, cls),
+                       qos=ros_qos(f"typehash={rostypes.rihs01(msgtype)};", depth=depth))
+        self._all_readers.append(r)
+        self.reader_topics.append((dds_name, r))
+        self.waitset.attach(ReadCondition(r, _ANY))
+        self._raw_readers.append((r, callback, None if as_bytes else rostypes.flat_codec(msgtype, precise)))
+        return r
+
     def service(self, name: str, srvtype: str, handler: Callable[[Any, Any], None]) -> Service:
         """A ROS service server; ``handler(request, response)`` fills the response in place."""
         return Service(self, name, srvtype, handler)
@@ -189,6 +212,14 @@ class Node:
         if self.waitset.wait(int(timeout_s * 1e9)) == 0:
             return 0
         n = 0
+        for rr, raw_cb, codec in self._raw_readers:
+            got = ddspy_take(rr._ref, _ANY, 64)
+            if type(got) is int:
+                continue
+            for data, info in got:
+                if info.valid_data:
+                    raw_cb(data if codec is None else codec.unpack(data))
+                    n += 1
         for r, cond, cb in self._readers:
             for s in r.take(N=64, condition=cond):
                 cb(s)
@@ -201,6 +232,30 @@ class Node:
             return
         self.closed = True
         self._info_writer.write(self._info_type(gid=_gid(self.dp), node_entities_info_seq=[]))
+
+
+class RawWriter:
+    """Writes value tuples (see :meth:`Node.raw_publisher`)."""
+
+    RECHECK = 64
+
+    def __init__(self, writer: DataWriter, codec: rostypes.FlatCodec, lazy: bool) -> None:
+        self.writer = writer
+        self.codec = codec
+        self.lazy = lazy
+        self._ref = writer._ref
+        self._n = 0
+        self._active = True
+
+    def write(self, values: tuple[Any, ...] | list[Any]) -> None:
+        """Publish one sample."""
+        if self.lazy:
+            if self._n % self.RECHECK == 0:
+                self._active = bool(self.writer.get_matched_subscriptions())
+            self._n += 1
+            if not self._active:
+                return
+        ddspy_write(self._ref, self.codec.pack(values))
 
 
 class Service:

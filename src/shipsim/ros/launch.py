@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 
 from shipsim.errors import ShipsimError
-from shipsim.ros import convert
+from shipsim.ros import convert, rostypes
 from shipsim.ros.dds import Node
 from shipsim.ros.nodes import NODE_NAMES
 from shipsim.scenario import Scenario
@@ -34,6 +34,8 @@ DATA_TOPICS = ("/state", "/simulated_state", "/filtered_state", "/desired_yaw_an
                "/propeller_thrust", "/rudder_angle", "/propeller_rotation")
 
 
+POLL_S = 0.01
+"""How often the launcher takes what its recorders received, s."""
 RECORD_DEPTH = 100_000
 """History depth of the launcher's recording readers: it observes without gating the graph, so it may lag."""
 
@@ -73,14 +75,9 @@ class Recorder:
 
     rows: dict[str, list[tuple[float, ...]]] = field(default_factory=lambda: {t: [] for t in DATA_TOPICS})
 
-    def add(self, topic: str, msg: Any) -> None:
-        """Store one message's values."""
-        if topic.endswith("state"):
-            self.rows[topic].append(convert.state_tuple(msg))
-        elif topic.startswith("/desired"):
-            self.rows[topic].append((msg.desired_value, msg.distance_waypoints, float(msg.current_waypoint)))
-        else:
-            self.rows[topic].append((msg.data,))
+    def add(self, topic: str, values: tuple[float, ...]) -> None:
+        """Store one message's values (fields in order, nested flattened)."""
+        self.rows[topic].append(values)
 
     @property
     def steps(self) -> int:
@@ -169,8 +166,8 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
         rec = Recorder()
         finished = {"flag": False}
         for t in DATA_TOPICS:
-            node.subscription(t, convert.TOPIC_TYPES[t], (lambda tt: lambda m: rec.add(tt, m))(t), precise=lockstep,
-                              depth=RECORD_DEPTH)
+            node.raw_subscription(t, convert.TOPIC_TYPES[t], (lambda tt: lambda m: rec.add(tt, m))(t),
+                                  precise=lockstep, depth=RECORD_DEPTH)
         node.subscription("/shutdown", convert.BOOL, lambda m: finished.__setitem__("flag", True))
         shutdown_pub = node.publisher("/shutdown", convert.BOOL)
         end_pub = node.publisher("/end", convert.BOOL)
@@ -180,15 +177,16 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
             bag = BagWriter(record, storage=storage, distro=distro)
             bag.open()
             last_t = {"ns": 0}
+            state_codec = rostypes.flat_codec(convert.STATE)
             for t in chosen:
                 bag.add_topic(t, convert.TOPIC_TYPES[t])
 
-                def _rec(m: Any, tt: str = t) -> None:
+                def _rec(data: bytes, tt: str = t) -> None:
                     if tt == "/state":
-                        last_t["ns"] = round(m.time * 1e9)
+                        last_t["ns"] = round(state_codec.unpack(data)[6] * 1e9)
                     assert bag is not None
-                    bag.write(tt, last_t["ns"], m.serialize())
-                node.subscription(t, convert.TOPIC_TYPES[t], _rec, depth=RECORD_DEPTH)
+                    bag.write(tt, last_t["ns"], data)
+                node.raw_subscription(t, convert.TOPIC_TYPES[t], _rec, depth=RECORD_DEPTH, as_bytes=True)
         clients = {s: node.client(s, convert.INIT_VALUES) for s in
                    ("/init_setpoints", "/init_surge_control", "/init_yaw_control", "/init_simul")}
         node.publish_graph()
@@ -228,7 +226,10 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
 
         try:
             while True:
-                node.spin_once(0.05)
+                # poll (not wake per sample): the recorder is off the critical path and its readers are deep,
+                # so it leaves the CPU to the nodes (2 cores for 8 processes here)
+                time.sleep(POLL_S)
+                node.spin_once(0.0)
                 n_des = len(rec.rows["/desired_yaw_angle"])
                 if n_des != last_len:
                     last_len, last_progress = n_des, time.monotonic()

@@ -26,7 +26,7 @@ import numpy as np
 from shipsim.errors import ShipsimError
 from shipsim.ros import convert
 from shipsim.ros.blocks import Blocks, build_blocks
-from shipsim.ros.dds import Node
+from shipsim.ros.dds import Node, RawWriter
 from shipsim.scenario import Scenario
 from shipsim.state import ShipState
 
@@ -77,7 +77,7 @@ class GraphNode:
         self.blocks = blocks or build_blocks(scenario, seed)
         self.node = Node(self.ros_name)
         self.running = True
-        self._writers: dict[str, list[tuple[Any, bool]]] = {}
+        self._writers: dict[str, list[RawWriter]] = {}
         self.node.subscription("/shutdown", convert.BOOL, self._on_shutdown)
         self.warm()
 
@@ -128,19 +128,20 @@ class GraphNode:
     def advertise(self, topic: str) -> None:
         """Create the writer(s) of ``topic``: the float64 twin and the ROS mirror when precise, else ROS only."""
         msgtype = convert.TOPIC_TYPES[topic]
-        ws = [(self.node.publisher(topic, msgtype), False)]
-        if self.precise:
-            ws.insert(0, (self.node.publisher(topic, msgtype, precise=True), True))
-        self._writers[topic] = ws
+        if self.precise:  # the twin drives the graph; the float32 mirror is written while someone listens
+            self._writers[topic] = [self.node.raw_publisher(topic, msgtype, precise=True),
+                                    self.node.raw_publisher(topic, msgtype, lazy=True)]
+        else:
+            self._writers[topic] = [self.node.raw_publisher(topic, msgtype)]
 
-    def send(self, topic: str, make: Callable[[bool], Any]) -> None:
-        """Publish ``make(precise)`` on every writer of ``topic``."""
-        for w, p in self._writers[topic]:
-            w.write(make(p))
+    def send(self, topic: str, values: tuple[Any, ...]) -> None:
+        """Publish one message (its values in field order, nested fields flattened) on ``topic``."""
+        for w in self._writers[topic]:
+            w.write(values)
 
-    def listen(self, topic: str, callback: Callable[[Any], None]) -> None:
-        """Subscribe ``topic`` (its float64 twin when precise)."""
-        self.node.subscription(topic, convert.TOPIC_TYPES[topic], callback, precise=self.precise)
+    def listen(self, topic: str, callback: Callable[[tuple[Any, ...]], None]) -> None:
+        """Subscribe ``topic`` (its float64 twin when precise); ``callback(values)``."""
+        self.node.raw_subscription(topic, convert.TOPIC_TYPES[topic], callback, precise=self.precise)
 
     def after_spin(self) -> None:
         """Hook run after each spin (the simulator publishes from here)."""
@@ -160,13 +161,9 @@ class GraphNode:
             self.node.close()
 
 
-def _state6(m: Any) -> np.ndarray:
-    p, v = m.position, m.velocity
-    return np.array([p.x, p.y, p.theta, v.u, v.v, v.r], dtype=np.float64)
-
-
-def _state_maker(vals: np.ndarray | tuple[float, ...], t: float) -> Callable[[bool], Any]:
-    return lambda p: convert.state_msg(vals[0], vals[1], vals[2], vals[3], vals[4], vals[5], t, precise=p)
+def _state_values(v6: Any, t: float) -> tuple[float, ...]:
+    """State message values (x, y, theta, u, v, r, time) from six floats and a time."""
+    return (float(v6[0]), float(v6[1]), float(v6[2]), float(v6[3]), float(v6[4]), float(v6[5]), float(t))
 
 
 class SimulatorNode(GraphNode):
@@ -217,8 +214,8 @@ class SimulatorNode(GraphNode):
         self.active = False
         self.gate.clear()
 
-    def _command(self, topic: str, msg: Any) -> None:
-        value = float(msg.data)
+    def _command(self, topic: str, msg: tuple[float, ...]) -> None:
+        value = float(msg[0])
         if not math.isfinite(value):
             last = self.rudder if topic == "/rudder_angle" else self.propeller
             log(self.ros_name, f"rejected non-finite {topic.lstrip('/')} command {value!r}; keeping the last valid "
@@ -241,13 +238,13 @@ class SimulatorNode(GraphNode):
             log(self.ros_name, f"simulation stopped: {exc}")
             self.active = False
             return
-        self.send("/state", _state_maker((s.x, s.y, s.theta, s.u, s.v, s.r), s.time))
+        self.send("/state", (s.x, s.y, s.theta, s.u, s.v, s.r, s.time))
 
     def after_spin(self) -> None:
         if self.publish_pending:
             self.publish_pending = False
             s = self.sim.state
-            self.send("/state", _state_maker((s.x, s.y, s.theta, s.u, s.v, s.r), s.time))
+            self.send("/state", (s.x, s.y, s.theta, s.u, s.v, s.r, s.time))
         if self.active and self.pace > 0.0:
             now = time.monotonic()
             if now >= self.next_tick + self.sim.dt / self.pace:
@@ -279,11 +276,11 @@ class GpsImuNode(GraphNode):
         self.advertise("/simulated_state")
         self.listen("/state", self._on_state)
 
-    def _on_state(self, m: Any) -> None:
-        if m.time == 0.0:
+    def _on_state(self, m: tuple[float, ...]) -> None:
+        if m[6] == 0.0:
             self.restore()
-        z = self.blocks.sensor.step(_state6(m))
-        self.send("/simulated_state", _state_maker(z, m.time))
+        z = self.blocks.sensor.step(np.array(m[:6]))
+        self.send("/simulated_state", _state_values(z, m[6]))
 
 
 class WaveFilterNode(GraphNode):
@@ -297,11 +294,11 @@ class WaveFilterNode(GraphNode):
         self.advertise("/filtered_state")
         self.listen("/simulated_state", self._on_state)
 
-    def _on_state(self, m: Any) -> None:
-        if m.time == 0.0:
+    def _on_state(self, m: tuple[float, ...]) -> None:
+        if m[6] == 0.0:
             self.restore()
-        f = self.blocks.filter.step(_state6(m))
-        self.send("/filtered_state", _state_maker(f, m.time))
+        f = self.blocks.filter.step(np.array(m[:6]))
+        self.send("/filtered_state", _state_values(f, m[6]))
 
 
 def _waypoints_from(req: Any, scenario: Scenario) -> np.ndarray:
@@ -350,19 +347,18 @@ class LosGuidanceNode(GraphNode):
         self.done = False
         log(self.ros_name, f"initial waypoint + {g.waypoints.shape[0] - 1} waypoints")
 
-    def _on_state(self, m: Any) -> None:
+    def _on_state(self, m: tuple[float, ...]) -> None:
         if not self.initialised:
             log(self.ros_name, "has not received waypoints yet, will ignore listened state")
             return
         if self.done:
             return  # finished: the graph stops at this step, as the in-process loop does
-        o = self.blocks.guidance.step(m.position.x, m.position.y, m.position.theta, m.velocity.u, m.velocity.v)
-        self.send("/desired_yaw_angle", lambda p: convert.control_msg(o.theta_d, o.leg_length, o.waypoint_index, p))
-        self.send("/desired_surge_velocity",
-                  lambda p: convert.control_msg(o.u_d, o.leg_length, o.waypoint_index, p))
+        o = self.blocks.guidance.step(m[0], m[1], m[2], m[3], m[4])
+        self.send("/desired_yaw_angle", (o.theta_d, o.leg_length, o.waypoint_index))
+        self.send("/desired_surge_velocity", (o.u_d, o.leg_length, o.waypoint_index))
         if o.finished and not self.done:
             self.done = True
-            log(self.ros_name, f"finished path at t = {m.time:.1f} s")
+            log(self.ros_name, f"finished path at t = {m[6]:.1f} s")
             self._finish_pub.write(convert.bool_msg(True))
 
 
@@ -393,8 +389,7 @@ class YawControllerNode(GraphNode):
 
     def _step(self, v: dict[str, Any]) -> None:
         f, d = v["/filtered_state"], v["/desired_yaw_angle"]
-        delta = self.blocks.yaw.step(f.position.theta, f.velocity.r, d.desired_value)
-        self.send("/rudder_angle", lambda p: convert.float32_msg(delta, p))
+        self.send("/rudder_angle", (self.blocks.yaw.step(f[2], f[5], d[0]),))
 
 
 class SurgeControllerNode(GraphNode):
@@ -433,10 +428,9 @@ class SurgeControllerNode(GraphNode):
 
     def _step(self, v: dict[str, Any]) -> None:
         f, d = v["/filtered_state"], v["/desired_surge_velocity"]
-        idx = int(d.current_waypoint)
-        tau = self.blocks.surge.step(f.velocity.u, f.velocity.v, f.position.theta, d.desired_value, idx,
-                                     d.distance_waypoints, self._leg_angle(idx))
-        self.send("/propeller_thrust", lambda p: convert.float32_msg(tau, p))
+        idx = int(d[2])
+        self.send("/propeller_thrust", (self.blocks.surge.step(f[3], f[4], f[2], d[0], idx, d[1],
+                                                                self._leg_angle(idx)),))
 
 
 class ControlAllocationNode(GraphNode):
@@ -453,8 +447,8 @@ class ControlAllocationNode(GraphNode):
         self.listen("/filtered_state", lambda m: self.gate.put("/filtered_state", m))
 
     def _step(self, v: dict[str, Any]) -> None:
-        n = self.blocks.allocation.step(v["/propeller_thrust"].data, v["/filtered_state"].velocity.u)
-        self.send("/propeller_rotation", lambda p: convert.float32_msg(n, p))
+        n = self.blocks.allocation.step(v["/propeller_thrust"][0], v["/filtered_state"][3])
+        self.send("/propeller_rotation", (n,))
 
 
 NODE_CLASSES: dict[str, type[GraphNode]] = {

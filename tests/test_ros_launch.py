@@ -1,0 +1,111 @@
+"""The whole node graph, one process per node, on a loopback domain of its own.
+
+Oracle for the lockstep run: ``shipsim run`` (shipsim.run.run_scenario) with the same seed.  The lockstep graph
+exchanges the float64 twins of the messages and runs the same blocks in the same order, so the comparison is
+exact (==), not approximate.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from shipsim.record import bag_info, read_messages
+from shipsim.ros.launch import NodeDiedError, launch
+from shipsim.run import run_scenario
+from shipsim.scenario import load_scenario
+
+BASE_DOMAIN = 160 + os.getpid() % 30
+
+
+def _no_orphans(procs):
+    assert all(p.proc.poll() is not None for p in procs), "every started node process must have ended"
+
+
+def test_lockstep_case3_equals_in_process_run_and_records_a_bag(tmp_path):
+    sc = load_scenario("case03")
+    ref = run_scenario(sc, seed=3)
+    started = []
+    res = launch(sc, seed=3, record=tmp_path / "bag", domain_id=BASE_DOMAIN, on_started=started.extend)
+    _no_orphans(started)
+    assert res.status == ref.status
+    assert res.to_json_dict() == ref.to_json_dict()
+    assert res.metrics == ref.metrics
+    a, b = ref.timeseries, res.timeseries
+    assert len(a) == len(b)
+    for col in a.columns:
+        if col in ("rudder", "propeller"):  # achieved actuator states are not on the wire (State has none)
+            continue
+        np.testing.assert_array_equal(b[col].to_numpy(), a[col].to_numpy(), err_msg=col)
+    info = bag_info(tmp_path / "bag")
+    counts = {t.topic: t.count for t in info.topics}
+    assert counts["/state"] == len(a)  # every state, including the one of the finishing step
+    assert info.storage == "mcap" and info.version == 9
+    first = next(m for t, _, m in read_messages(tmp_path / "bag", ["/state"]))
+    assert first["position"]["x"] == pytest.approx(a["x"].iloc[0], rel=1e-6)  # the float32 ROS topic
+
+
+def test_killed_node_is_named_others_stopped_bag_readable(tmp_path):
+    sc = load_scenario("case03")
+    started = []
+
+    def killer(procs):
+        started.extend(procs)
+        target = next(p for p in procs if p.name == "wave_filter")
+
+        def run():
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline:
+                if target.log_path.exists() and b"ready" in target.log_path.read_bytes():
+                    break
+                time.sleep(0.05)
+            time.sleep(2.5)  # the others are up too and the run is under way
+            os.kill(target.proc.pid, signal.SIGKILL)
+
+        threading.Thread(target=run, daemon=True).start()
+
+    with pytest.raises(NodeDiedError, match=r"node wave_filter \(pid \d+\) killed by signal SIGKILL"):
+        launch(sc, record=tmp_path / "bag", domain_id=BASE_DOMAIN + 1, on_started=killer)
+    _no_orphans(started)
+    info = bag_info(tmp_path / "bag")
+    assert info.count > 0 and any(t.topic == "/state" and t.count > 0 for t in info.topics)
+
+
+def test_cli_launch_json_and_paced_mode(tmp_path):
+    from shipsim.cli import app
+
+    text = (load_scenario("case03").model_dump_json())
+    short = json.loads(text)
+    short["time_limit_s"] = 10.0
+    short.pop("reported", None)
+    path = tmp_path / "short.toml"
+    lines = [f"{k} = {json.dumps(v)}" for k, v in short.items() if not isinstance(v, dict | list)]
+    lines += ["[initial]"] + [f"{k} = {json.dumps(v)}" for k, v in short["initial"].items()]
+    for w in short["waypoints"]:
+        lines += ["[[waypoints]]"] + [f"{k} = {json.dumps(v)}" for k, v in w.items()]
+    path.write_text("\n".join(lines) + "\n")
+    env = {"ROS_DOMAIN_ID": str(BASE_DOMAIN + 2)}
+    old = {k: os.environ.get(k) for k in env}
+    os.environ.update(env)
+    try:
+        out = CliRunner().invoke(app, ["launch", str(path), "--pace", "20", "--json"])
+    finally:
+        for k, v in old.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+    assert out.exit_code == 0, out.output
+    obj = json.loads(out.output.strip().splitlines()[-1])
+    assert set(obj) == {"runs", "success"}  # the object of `shipsim run --json`
+    run = obj["runs"][0]
+    assert run["status"] == "time_limit" and run["seed"] == 3
+    assert set(run) == {"cte_mean", "cte_max", "we_mean", "we_max", "reached_final", "finish_time_s", "status",
+                        "seed"}

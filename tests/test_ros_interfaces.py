@@ -186,3 +186,39 @@ def test_parser_rejects_garbage_and_reads_constants():
 def test_msgdef_text_embeds_nested_definitions():
     text = itf.msgdef_text("path_following_interfaces/msg/State")
     assert "MSG: path_following_interfaces/msg/Position" in text and "float32 theta 1.57079632679" in text
+
+
+@pytest.mark.parametrize("precise", [False, True])
+@pytest.mark.parametrize("name", ["path_following_interfaces/msg/State", "path_following_interfaces/msg/Control",
+                                  "path_following_interfaces/msg/Position", "std_msgs/msg/Float32",
+                                  "std_msgs/msg/Bool"])
+def test_flat_codec_bytes_equal_the_idlstruct(name, precise):
+    """The node graph's hot path packs values with a struct format derived from the .msg; oracle: the
+    IdlStruct serialiser (itself checked against rosbags above), padded to 4 bytes as DataWriter.write pads."""
+    codec = itf.flat_codec(name, precise)
+    obj = _sample(name, itf.msg_type(name, precise))
+    ser = obj.serialize()
+    ser = ser.ljust((len(ser) + 3) & ~3, b"\0")
+
+    def value(path):
+        v = obj
+        for part in path.split("."):
+            v = getattr(v, part)
+        return v
+
+    values = tuple(value(p) for p in codec.paths)
+    assert codec.pack(values) == ser
+    assert codec.pack(codec.unpack(ser)) == ser
+
+
+def test_flat_codec_rejects_arrays():
+    with pytest.raises(ConfigError, match="not flat"):
+        itf.FlatCodec("path_following_interfaces/msg/Waypoints")
+
+
+def test_node_cli_rejects_an_unknown_node():
+    from typer.testing import CliRunner
+
+    from shipsim.cli import app
+    out = CliRunner().invoke(app, ["node", "backend"])
+    assert out.exit_code == 2

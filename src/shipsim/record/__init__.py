@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 from shipsim.errors import InputError
 from shipsim.record.bag import BagSummary, BagWriter, Distro, Storage, bag_info, export_csv, read_messages
-from shipsim.ros import convert
+from shipsim.ros import convert, rostypes
 
 if TYPE_CHECKING:
     from shipsim.results import RunResult
@@ -42,7 +42,8 @@ def write_bag(result: RunResult, path: str | os.PathLike[str], topics: Iterable[
     with BagWriter(path, storage=storage, distro=distro) as bag:
         for t in chosen:
             bag.add_topic(t, convert.TOPIC_TYPES[t])
-        cols = {c: ts[c].to_numpy() for c in ts.columns}
+        cols = {c: ts[c].to_numpy(dtype=float) for c in ts.columns}
+        codecs = {t: rostypes.flat_codec(convert.TOPIC_TYPES[t]) for t in chosen}
         for i in range(len(ts)):
             time = float(cols["time"][i])
             t_ns = round(time * 1e9)
@@ -50,20 +51,14 @@ def write_bag(result: RunResult, path: str | os.PathLike[str], topics: Iterable[
             j = min(max(wp, 1), len(wps) - 1)
             leg = math.hypot(wps[j][0] - wps[j - 1][0], wps[j][1] - wps[j - 1][1])
             for t in chosen:
+                values: tuple[float | int, ...]
                 if t in _STATE_COLS:
-                    vals = [float(cols[c][i]) for c in _STATE_COLS[t]]
-                    if any(math.isnan(v) for v in vals):
-                        continue
-                    msg = convert.state_msg(vals[0], vals[1], vals[2], vals[3], vals[4], vals[5], time)
+                    values = (*(float(cols[c][i]) for c in _STATE_COLS[t]), time)
                 elif t in _CONTROL_COLS:
-                    val = float(cols[_CONTROL_COLS[t]][i])
-                    if math.isnan(val):
-                        continue
-                    msg = convert.control_msg(val, leg, wp)
+                    values = (float(cols[_CONTROL_COLS[t]][i]), leg, wp)
                 else:
-                    val = float(cols[_FLOAT_COLS[t]][i])
-                    if math.isnan(val):
-                        continue
-                    msg = convert.float32_msg(val)
-                bag.write_msg(t, t_ns, msg)
+                    values = (float(cols[_FLOAT_COLS[t]][i]),)
+                if any(isinstance(v, float) and math.isnan(v) for v in values):
+                    continue
+                bag.write(t, t_ns, codecs[t].pack(values))
     return bag_info(path)

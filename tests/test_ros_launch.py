@@ -35,8 +35,10 @@ def test_lockstep_case3_equals_in_process_run_and_records_a_bag(tmp_path):
     started = []
     res = launch(sc, seed=3, record=tmp_path / "bag", domain_id=BASE_DOMAIN, on_started=started.extend)
     _no_orphans(started)
-    assert res.status == ref.status
-    assert res.to_json_dict() == ref.to_json_dict()
+    stale = ("if this fails right after a compiled module was edited, clear .cache/numba: numba does not invalidate "
+             "a cached kernel when a module it calls changes, so in-process and node processes may run different code")
+    assert res.status == ref.status, stale
+    assert res.to_json_dict() == ref.to_json_dict(), stale
     assert res.metrics == ref.metrics
     a, b = ref.timeseries, res.timeseries
     assert len(a) == len(b)

@@ -131,3 +131,29 @@ def test_json_dict_has_the_promised_keys() -> None:
     assert set(d) == {"cte_mean", "cte_max", "we_mean", "we_max", "reached_final", "finish_time_s", "status",
                       "seed"}
     assert d["status"] == "finished" and d["seed"] == 1
+
+
+def test_the_simulator_follows_the_compiled_loop() -> None:
+    """After each chunk the simulator's time and reported state are those of the next row to compute; after the
+    run ends, those of the last row (the state is not advanced past it)."""
+    sc = load_scenario("case01").model_copy(update={"time_limit_s": 20.0})
+    live = LiveRun(sc)
+    assert live.advance(0) is False and live.status is RunStatus.RUNNING
+    live.advance(50)
+    assert live.simulator.time == pytest.approx(5.0)
+    live.advance(10_000)
+    assert live.status is RunStatus.TIME_LIMIT
+    last = live.timeseries().iloc[-1]
+    s = live.simulator.state
+    assert s.time == pytest.approx(20.0) == last["time"]
+    assert (s.x, s.y, s.theta, s.u) == (last["x"], last["y"], last["theta"], last["u"])
+
+
+def test_lowpass_follows_the_noise_switch_by_default() -> None:
+    """Appendix E.7 runs the low-pass only with the GPS/IMU emulation on; an explicit setting wins."""
+    quiet = LiveRun(load_scenario("case01"))  # sensor_noise = false
+    noisy = LiveRun(load_scenario("case03"))
+    assert not quiet.autopilot.filter.params.lowpass and noisy.autopilot.filter.params.lowpass
+    forced = load_scenario("case01").model_copy(
+        update={"autopilot": load_scenario("case01").autopilot.model_copy(update={"lowpass_filter": True})})
+    assert LiveRun(forced).autopilot.filter.params.lowpass

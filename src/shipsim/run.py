@@ -40,7 +40,7 @@ from shipsim.gnc.navigation import GpsImuSensor, StateFilter
 from shipsim.metrics import METRIC_NOUT, MO_ATE, MO_CTE, MO_WE, metric_step, summarize
 from shipsim.results import TIMESERIES_COLUMNS, RunResult, RunStatus
 from shipsim.scenario import Scenario
-from shipsim.simulator import Simulator, advance, observe
+from shipsim.simulator import SimStatus, Simulator, advance, observe
 from shipsim.state import ShipState
 from shipsim.vessel import Vessel, load_vessel
 
@@ -76,7 +76,7 @@ def build_autopilot(scenario: Scenario, vessel: Vessel, sensor_seed: int) -> Aut
             vessel, scenario.waypoint_array(), R_w=scenario.R_w, R_w_final=scenario.R_w_final,
             sensor_noise=scenario.sensor_noise, seed=sensor_seed, R_los=ap.R_los, yaw_Kp=ap.yaw_Kp,
             yaw_Kd=ap.yaw_Kd, yaw_Ki=ap.yaw_Ki, surge_phi=ap.surge_phi, surge_F=ap.surge_F,
-            wave_filter=ap.wave_filter, lowpass_filter=ap.lowpass_filter, dt=scenario.dt,
+            wave_filter=ap.wave_filter, lowpass_filter=ap.lowpass_on(scenario.sensor_noise), dt=scenario.dt,
         )
     except ValueError as exc:  # pydantic's ValidationError is a ValueError
         raise ConfigError(f"scenario {scenario.name!r}: autopilot settings: {exc}") from None
@@ -160,12 +160,13 @@ def closed_loop(
     sp: np.ndarray, ss: np.ndarray, fp: np.ndarray, fs: np.ndarray,
     gp: np.ndarray, gs: np.ndarray, wps: np.ndarray,
     yp: np.ndarray, ys: np.ndarray, up: np.ndarray, us: np.ndarray, alp: np.ndarray, als: np.ndarray,
-    hull: np.ndarray, bound: float,
+    hull: np.ndarray, bound: float, n_total: int,
 ) -> tuple[int, int]:
     """Steps ``k0 .. k0+n-1`` of the closed loop (see the module docstring), writing rows of ``hist``.
 
     ``st`` is the simulator's LF state (advanced in place); ``noise[i]`` the standard-normal draws of step
-    ``k0 + i``; the other arrays are the blocks' params and states.  Returns (rows written so far, code).
+    ``k0 + i``; the other arrays are the blocks' params and states.  Row ``n_total - 1`` (the time limit) is the
+    last: the state is not advanced past it.  Returns (rows written so far, code).
     """
     true6 = np.empty(6)
     sensed6 = np.empty(6)
@@ -203,6 +204,8 @@ def closed_loop(
             return k + 1, LOOP_FINISHED
         if mout[MO_ATE] > bound:
             return k + 1, LOOP_OUT_OF_BOUNDS
+        if k + 1 >= n_total:
+            return k + 1, LOOP_RUNNING
         code = advance(st, t, dt, delta, ncmd, vp, ep, waves)
         if code == 1:
             return k + 1, LOOP_DIVERGED_NAN
@@ -285,19 +288,25 @@ class LiveRun:
             return True
         m = min(int(n_steps), self.n_max - self._k)
         if m <= 0:
-            self._end(RunStatus.TIME_LIMIT, f"time limit {self.scenario.time_limit_s:g} s reached")
-            return True
+            return self.done
         noise = self.autopilot.sensor.rng.standard_normal((m, 6))
         vp, ep, waves = self.simulator.kernel_args()
         k, code = closed_loop(  # type: ignore[call-arg]
             self._k, m, self.scenario.dt, self._hist, self.simulator.lf_array, vp, ep, waves, noise,
-            *self.autopilot.kernel_args(), self.hull, self._bound,  # type: ignore[arg-type]
+            *self.autopilot.kernel_args(), self.hull, self._bound, self.n_max,  # type: ignore[arg-type]
         )
+        advanced = int(k) - self._k  # state advances once per row, except after the row that ends the run
         self._k = int(k)
         if code != LOOP_RUNNING:
             self._end(_CODE_STATUS[code], _CODE_MESSAGE[code])
         elif self._k >= self.n_max:
             self._end(RunStatus.TIME_LIMIT, f"time limit {self.scenario.time_limit_s:g} s reached")
+        sim_status = SimStatus.OK
+        if code == LOOP_DIVERGED_NAN:
+            sim_status = SimStatus.DIVERGED_NAN
+        elif code == LOOP_DIVERGED_BOUNDS:
+            sim_status = SimStatus.DIVERGED_BOUNDS
+        self.simulator.advanced_externally(advanced - 1 if self.done else advanced, sim_status)
         return self.done
 
     def run(self, progress: Callable[[float], None] | None = None, chunk_s: float = 60.0) -> RunResult:

@@ -54,7 +54,15 @@ class AutopilotSettings(_Model):
     surge_phi: Finite | None = Field(default=None, gt=0.0, description="sliding-mode boundary layer, m/s")
     surge_F: Finite | None = Field(default=None, ge=0.0, description="sliding-mode uncertainty bound, m/s^2")
     wave_filter: bool = Field(default=True, description="notch wave filter on")
-    lowpass_filter: bool = Field(default=True, description="Butterworth low-pass noise filter on")
+    lowpass_filter: bool | None = Field(
+        default=None,
+        description="Butterworth low-pass noise filter on; default (None): on exactly when sensor_noise is on, as "
+        "the monograph ran it (appendix E.7: 'comment line below when gps_imu_simul is not activated')",
+    )
+
+    def lowpass_on(self, sensor_noise: bool) -> bool:
+        """Whether the low-pass filter runs, given the scenario's sensor-noise switch."""
+        return sensor_noise if self.lowpass_filter is None else self.lowpass_filter
 
 
 class ReportedResults(_Model):

@@ -424,6 +424,14 @@ class Simulator:
         self._x[2] = wrap_2pi(self._x[2])
         observe(self._x, self._time, self._vp, self._ep, self._waves, self._obs)
 
+    def advanced_externally(self, steps: int, status: SimStatus = SimStatus.OK) -> None:
+        """Record that a compiled loop advanced :attr:`lf_array` by ``steps`` steps of ``dt`` (ending with
+        ``status``): updates :attr:`time`, :attr:`status` and the reported state.  History is not recorded."""
+        self._steps += int(steps)
+        self._time = self._t0 + self._steps * self.dt
+        self._status = status
+        observe(self._x, self._time, self._vp, self._ep, self._waves, self._obs)
+
     def step(self, rudder_cmd: float, propeller_cmd: float) -> ShipState:
         """Advance one ``dt`` with the commanded rudder (rad, positive to port) and propeller (rev/s).
 

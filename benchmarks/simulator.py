@@ -5,7 +5,7 @@ drift) plus one :func:`shipsim.simulator.observe` (first-order wave motion of ev
 loop.  The commands are a slow rudder sine so the ship manoeuvres.  Compilation is excluded (a warm-up run first);
 the figure is the best of several repeats on one core.  The last line printed is a JSON object.
 
-    NUMBA_CACHE_DIR=.cache/numba .venv/bin/python benchmarks/simulator.py
+    .venv/bin/python benchmarks/simulator.py
 """
 
 from __future__ import annotations

@@ -168,8 +168,8 @@ class Node:
 
     def raw_publisher(self, topic: str, msgtype: str, precise: bool = False, lazy: bool = False) -> RawWriter:
         """A publisher that writes value tuples through the type's :class:`~shipsim.ros.rostypes.FlatCodec`
-        (the same bytes as the IdlStruct, without building one).  ``lazy``: skip writing while no reader is
-        matched (checked every :data:`RawWriter.RECHECK` writes)."""
+        (the same bytes as the IdlStruct, without building one).  ``lazy``: skip serialising and writing while
+        no reader has ever been matched."""
         return RawWriter(self.publisher(topic, msgtype, precise), rostypes.flat_codec(msgtype, precise), lazy)
 
     def raw_subscription(self, topic: str, msgtype: str, callback: Callable[[Any], None], precise: bool = False,
@@ -237,22 +237,19 @@ class Node:
 class RawWriter:
     """Writes value tuples (see :meth:`Node.raw_publisher`)."""
 
-    RECHECK = 64
-
     def __init__(self, writer: DataWriter, codec: rostypes.FlatCodec, lazy: bool) -> None:
         self.writer = writer
         self.codec = codec
         self.lazy = lazy
         self._ref = writer._ref
-        self._n = 0
-        self._active = True
+        self._active = not lazy
 
     def write(self, values: tuple[Any, ...] | list[Any]) -> None:
         """Publish one sample."""
-        if self.lazy:
-            if self._n % self.RECHECK == 0:
-                self._active = bool(self.writer.get_matched_subscriptions())
-            self._n += 1
+        if self.lazy and not self._active:
+            # nobody listened so far: look again at every write (a reader that appears is served from its
+            # first sample on); once someone listens, the writer stays active
+            self._active = bool(self.writer.get_matched_subscriptions())
             if not self._active:
                 return
         ddspy_write(self._ref, self.codec.pack(values))

@@ -25,7 +25,7 @@ import numpy as np
 
 from shipsim.errors import ShipsimError
 from shipsim.ros import convert
-from shipsim.ros.blocks import Blocks, build_blocks
+from shipsim.ros.blocks import build_blocks
 from shipsim.ros.dds import Node, RawWriter
 from shipsim.scenario import Scenario
 from shipsim.state import ShipState
@@ -71,7 +71,7 @@ class GraphNode:
     ros_name = "node"
 
     def __init__(self, scenario: Scenario, seed: int | None = None, precise: bool = False,
-                 blocks: Blocks | None = None) -> None:
+                 blocks: Any = None) -> None:
         self.scenario = scenario
         self.precise = precise
         self.blocks = blocks or build_blocks(scenario, seed)
@@ -82,7 +82,7 @@ class GraphNode:
         self.warm()
 
     block_names: tuple[str, ...] = ()
-    """The blocks (attributes of :class:`~shipsim.ros.blocks.Blocks`) this node steps."""
+    """The blocks (attributes of :class:`shipsim.run.RunBlocks`) this node steps."""
 
     def _save_pristine(self) -> None:
         self._pristine = {n: getattr(self.blocks, n).state_array.copy() for n in self.block_names
@@ -176,7 +176,7 @@ class SimulatorNode(GraphNode):
     block_names = ("simulator",)
 
     def __init__(self, scenario: Scenario, seed: int | None = None, precise: bool = False,
-                 blocks: Blocks | None = None, pace: float = 0.0) -> None:
+                 blocks: Any = None, pace: float = 0.0) -> None:
         super().__init__(scenario, seed, precise, blocks)
         self.sim = self.blocks.simulator
         self.pace = pace

@@ -48,7 +48,10 @@ def test_lockstep_case3_equals_in_process_run_and_records_a_bag(tmp_path):
         np.testing.assert_array_equal(b[col].to_numpy(), a[col].to_numpy(), err_msg=col)
     info = bag_info(tmp_path / "bag")
     counts = {t.topic: t.count for t in info.topics}
-    assert counts["/state"] == len(a)  # every state, including the one of the finishing step
+    # every state, including the finishing step's; the simulator may also have stepped once more with that step's
+    # commands before the guidance's shutdown reached it (the graph is asynchronous there; the metrics are not)
+    assert counts["/state"] in (len(a), len(a) + 1)
+    assert counts["/desired_yaw_angle"] == len(a)
     assert info.storage == "mcap" and info.version == 9
     first = next(m for t, _, m in read_messages(tmp_path / "bag", ["/state"]))
     assert first["position"]["x"] == pytest.approx(a["x"].iloc[0], rel=1e-6)  # the float32 ROS topic

@@ -12,6 +12,7 @@ import os
 import signal
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -114,3 +115,45 @@ def test_cli_launch_json_and_paced_mode(tmp_path):
     assert run["status"] == "time_limit" and run["seed"] == 3
     assert set(run) == {"cte_mean", "cte_max", "we_mean", "we_max", "reached_final", "finish_time_s", "status",
                         "seed"}
+
+
+def _node_pids(domain: int) -> list[int]:
+    """PIDs of node processes (``python -m shipsim.ros ...``) running on ``domain``."""
+    out = []
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            cmd = Path(f"/proc/{d}/cmdline").read_bytes()
+            env = Path(f"/proc/{d}/environ").read_bytes()
+        except OSError:
+            continue
+        if b"shipsim.ros" in cmd and f"ROS_DOMAIN_ID={domain}\0".encode() in env:
+            out.append(int(d))
+    return out
+
+
+def test_ctrl_c_stops_the_run_and_every_process(tmp_path):
+    import subprocess
+    import sys
+
+    domain = BASE_DOMAIN + 3
+    env = {**os.environ, "ROS_DOMAIN_ID": str(domain)}
+    proc = subprocess.Popen([sys.executable, "-c", "from shipsim.cli import main; main()", "launch", "case03",
+                             "--pace", "1", "--log-dir", str(tmp_path), "--json"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+    try:
+        deadline = time.monotonic() + 90
+        log = tmp_path / "simulator.log"
+        while time.monotonic() < deadline and not (log.exists() and b"initializing" in log.read_bytes()):
+            time.sleep(0.1)
+        assert len(_node_pids(domain)) == 7
+        time.sleep(0.5)
+        proc.send_signal(signal.SIGINT)
+        out, _err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0
+    assert json.loads(out.decode().strip().splitlines()[-1])["runs"][0]["status"] == "stopped"
+    assert _node_pids(domain) == []

@@ -43,6 +43,9 @@ def register(app: typer.Typer) -> None:
             if record is not None:
                 typer.echo(f"the bag in {record} was closed and is readable", err=True)
             raise typer.Exit(2) from None
+        except KeyboardInterrupt:  # during start-up (once running, Ctrl-C ends the run with status "stopped")
+            typer.echo("interrupted; every node process was stopped", err=True)
+            raise typer.Exit(130) from None
         summary = {"runs": [res.to_json_dict()], "success": campaign_success([res])}
         if as_json:
             sys.stdout.write(json.dumps(summary) + "\n")

@@ -255,10 +255,13 @@ class SimulatorNode(GraphNode):
         """Serve; in paced mode spin in short slices so the ticks stay on time."""
         if self.pace > 0.0:
             self.node.publish_graph()
+            log(self.ros_name, f"ready on domain {self.node.domain_id} (paced: real time x {self.pace:g})")
             try:
                 while self.running:
                     self.node.spin_once(min(0.01, self.sim.dt / self.pace / 4))
                     self.after_spin()
+            except KeyboardInterrupt:
+                log(self.ros_name, "stopped with user interrupt")
             finally:
                 self.node.close()
         else:

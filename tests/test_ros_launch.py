@@ -65,14 +65,15 @@ def test_killed_node_is_named_others_stopped_bag_readable(tmp_path):
     def killer(procs):
         started.extend(procs)
         target = next(p for p in procs if p.name == "wave_filter")
+        sim_log = next(p for p in procs if p.name == "simulator").log_path
 
         def run():
-            deadline = time.monotonic() + 60
-            while time.monotonic() < deadline:
-                if target.log_path.exists() and b"ready" in target.log_path.read_bytes():
+            deadline = time.monotonic() + 90
+            while time.monotonic() < deadline:  # until init_simul: the run is under way
+                if sim_log.exists() and b"initializing simulation" in sim_log.read_bytes():
                     break
                 time.sleep(0.05)
-            time.sleep(2.5)  # the others are up too and the run is under way
+            time.sleep(1.0)  # mid-run: case 3 takes about 9 s in lockstep
             os.kill(target.proc.pid, signal.SIGKILL)
 
         threading.Thread(target=run, daemon=True).start()

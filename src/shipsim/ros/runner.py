@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 from typing import Any
@@ -61,7 +62,13 @@ def run_node(name: str, *, scenario: str | None = None, scenario_json: str | Non
     if name == "los_guidance":
         kw["on_finish"] = on_finish
     node = nodes.NODE_CLASSES[name](sc, **kw)
-    node.spin()
+    profile = os.environ.get("SHIPSIM_PROFILE_DIR")
+    if profile:  # developer aid: a cProfile of the node's run in this folder
+        import cProfile
+
+        cProfile.runctx("node.spin()", globals(), {"node": node}, f"{profile}/{name}.prof")
+    else:
+        node.spin()
     return 0
 
 

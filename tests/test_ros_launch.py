@@ -158,3 +158,14 @@ def test_ctrl_c_stops_the_run_and_every_process(tmp_path):
     assert proc.returncode == 0
     assert json.loads(out.decode().strip().splitlines()[-1])["runs"][0]["status"] == "stopped"
     assert _node_pids(domain) == []
+
+
+def test_bad_record_options_fail_before_any_process_starts(tmp_path):
+    from shipsim.errors import InputError
+
+    started = []
+    with pytest.raises(InputError, match="already exists"):
+        launch(load_scenario("case03"), record=tmp_path, on_started=started.extend)
+    with pytest.raises(InputError, match="unknown topic"):
+        launch(load_scenario("case03"), record=tmp_path / "b", topics=["/nope"], on_started=started.extend)
+    assert started == []

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from shipsim.errors import ShipsimError
+from shipsim.errors import InputError, ShipsimError
 from shipsim.ros import convert, rostypes
 from shipsim.ros.dds import Node
 from shipsim.ros.nodes import NODE_NAMES
@@ -134,6 +134,11 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
 
     seed = scenario.seed if seed is None else int(seed)
     lockstep = pace <= 0.0
+    if record is not None and Path(record).exists():
+        raise InputError(f"bag directory {record} already exists; choose a new path")
+    unknown = [t for t in (topics or []) if ("/" + t.lstrip("/")) not in DATA_TOPICS]
+    if unknown:
+        raise InputError(f"unknown topic(s) to record {unknown}; allowed: {', '.join(DATA_TOPICS)}")
     env = dict(os.environ)
     if domain_id is not None:
         env["ROS_DOMAIN_ID"] = str(domain_id)

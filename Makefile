@@ -41,6 +41,8 @@ test: lint typecheck unit
 
 bench: $(STAMP)
 	$(PY) benchmarks/simulator.py
+	$(PY) benchmarks/closed_loop.py
+	$(PY) benchmarks/node_graph.py
 
 clean:
 	rm -rf $(VENV) .cache build *.egg-info

@@ -7,10 +7,13 @@ folders (``SHIPSIM_DATA`` may point to another folder holding the same three sub
 from __future__ import annotations
 
 import os
+import tomllib
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal, TypeVar
 
-from shipsim.errors import UnknownNameError
+from pydantic import BaseModel, ValidationError
+
+from shipsim.errors import ConfigError, UnknownNameError
 
 Kind = Literal["vessels", "environments", "cases"]
 
@@ -50,3 +53,25 @@ def resolve(kind: Kind, name_or_path: str | os.PathLike[str]) -> Path:
         f"{singular} {str(name_or_path)!r} is neither a built-in {singular} ({', '.join(builtin_names(kind))}) "
         f"nor a .toml file"
     )
+
+
+M = TypeVar("M", bound=BaseModel)
+
+
+def validate(model: type[M], data: Any, what: str, source: str) -> M:
+    """Validate ``data`` into ``model``; :class:`ConfigError` names every bad or unknown field of ``source``."""
+    try:
+        return model.model_validate(data)
+    except ValidationError as err:
+        lines = [f"invalid {what} {source}:"]
+        for e in err.errors():
+            lines.append(f"  {'.'.join(str(p) for p in e['loc']) or '(root)'}: {e['msg']}")
+        raise ConfigError("\n".join(lines)) from None
+
+
+def read_toml(path: Path, what: str) -> dict[str, Any]:
+    """Parse a TOML file; :class:`ConfigError` when it is not valid TOML."""
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(f"{what} file {path} is not valid TOML: {err}") from None

@@ -9,11 +9,10 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
 from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from shipsim import resources
 from shipsim.errors import ConfigError
@@ -121,20 +120,9 @@ class Scenario(_Model):
         return rows
 
 
-def _format_validation_error(source: str, exc: ValidationError) -> str:
-    parts = []
-    for err in exc.errors():
-        loc = ".".join(str(p) for p in err["loc"]) or "(root)"
-        parts.append(f"{loc}: {err['msg']}")
-    return f"{source}: " + "; ".join(parts)
-
-
 def scenario_from_dict(data: dict[str, Any], source: str = "scenario") -> Scenario:
     """Validate a mapping into a :class:`Scenario`; :class:`ConfigError` names each bad field."""
-    try:
-        return Scenario.model_validate(data)
-    except ValidationError as exc:
-        raise ConfigError(_format_validation_error(source, exc)) from None
+    return resources.validate(Scenario, data, "scenario", source)
 
 
 def load_scenario(name_or_path: str | os.PathLike[str]) -> Scenario:
@@ -143,11 +131,7 @@ def load_scenario(name_or_path: str | os.PathLike[str]) -> Scenario:
     if key.isdigit():
         key = f"case{int(key):02d}"
     path = resources.resolve("cases", key)
-    try:
-        data = tomllib.loads(Path(path).read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML: {exc}") from None
-    return scenario_from_dict(data, source=str(path))
+    return scenario_from_dict(resources.read_toml(Path(path), "scenario"), source=str(path))
 
 
 def builtin_cases() -> list[str]:

@@ -10,13 +10,11 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from shipsim.conventions import G, from_deg_to_toward_rad, toward_deg_to_rad
-from shipsim.errors import ConfigError
-from shipsim.resources import builtin_names, resolve
+from shipsim.resources import builtin_names, read_toml, resolve, validate
 
 
 class _Directional(BaseModel):
@@ -129,22 +127,13 @@ class Environment(BaseModel):
 
 def environment_from_dict(data: dict[str, object], source: str = "<dict>") -> Environment:
     """Validate an environment mapping; raises :class:`ConfigError` naming every bad or unknown field."""
-    try:
-        return Environment.model_validate(data)
-    except ValidationError as err:
-        lines = [f"invalid environment file {source}:"]
-        for e in err.errors():
-            lines.append(f"  {'.'.join(str(p) for p in e['loc'])}: {e['msg']}")
-        raise ConfigError("\n".join(lines)) from None
+    return validate(Environment, data, "environment file", source)
 
 
 def load_environment(name_or_path: str | os.PathLike[str]) -> Environment:
     """Load a built-in environment by name (``main``, ``case11``, ``calm``) or a TOML file by path."""
     path = resolve("environments", name_or_path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError(f"environment file {path} is not valid TOML: {err}") from None
+    data = read_toml(path, "environment")
     data.setdefault("name", path.stem)
     return environment_from_dict(data, str(path))
 

@@ -10,15 +10,14 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field
 
 from shipsim.conventions import KNOT
 from shipsim.errors import ConfigError
-from shipsim.resources import builtin_names, resolve
+from shipsim.resources import builtin_names, read_toml, resolve, validate
 
 
 class _Strict(BaseModel):
@@ -257,30 +256,15 @@ class Vessel(_Strict):
         return pts
 
 
-def _format_validation(err: ValidationError, source: str) -> str:
-    lines = [f"invalid vessel file {source}:"]
-    for e in err.errors():
-        loc = ".".join(str(p) for p in e["loc"])
-        lines.append(f"  {loc}: {e['msg']}")
-    return "\n".join(lines)
-
-
 def vessel_from_dict(data: dict[str, object], source: str = "<dict>") -> Vessel:
     """Validate a vessel mapping; raises :class:`ConfigError` naming every bad or unknown field."""
-    try:
-        return Vessel.model_validate(data)
-    except ValidationError as err:
-        raise ConfigError(_format_validation(err, source)) from None
+    return validate(Vessel, data, "vessel file", source)
 
 
 def load_vessel(name_or_path: str | os.PathLike[str]) -> Vessel:
     """Load a built-in vessel by name (``tanker_l186``, ``kvlcc2``) or a vessel TOML file by path."""
     path = resolve("vessels", name_or_path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError(f"vessel file {path} is not valid TOML: {err}") from None
-    return vessel_from_dict(data, str(path))
+    return vessel_from_dict(read_toml(path, "vessel"), str(path))
 
 
 def builtin_vessels() -> list[str]:

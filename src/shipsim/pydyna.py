@@ -76,7 +76,13 @@ def _vec3(name: str, value: Sequence[float]) -> tuple[float, float, float]:
 
 
 class Vessel:
-    """``sim.vessels[id]``: pose and velocities as 3-vectors (x east, y north, z; theta about z, CCW)."""
+    """``sim.vessels[id]``: pose and velocities as 3-vectors (x east, y north, z; theta about z, CCW).
+
+    Reading gives the REPORTED state (the manoeuvring state plus the first-order wave motion, what a sensor
+    sees, as :attr:`shipsim.simulator.Simulator.state`); writing sets the manoeuvring (low-frequency) state, as
+    an initial condition does.  In waves, writing back a value just read therefore adds the wave displacement
+    of that instant to the manoeuvring state.
+    """
 
     def __init__(self, sim: Simulator, vessel_id: str) -> None:
         self._sim = sim

@@ -187,3 +187,32 @@ def test_viewer_upload_and_map_mode_offline(tmp_path: Path) -> None:
             assert all("tile.openstreetmap.org" in u for u in blocked), blocked  # only tiles left the page
         finally:
             browser.close()
+
+
+_CANVAS_FITS = """() => {
+    const c = document.getElementById('scene'), dpr = window.devicePixelRatio || 1;
+    return c.clientHeight > 0 && c.width === Math.round(c.clientWidth * dpr)
+        && c.height === Math.round(c.clientHeight * dpr);
+}"""
+
+
+def test_viewer_canvas_follows_its_box_when_the_toolbar_wraps(tmp_path: Path) -> None:
+    """The scene's backing store must match its CSS box, or the browser stretches the drawing (the hull is no
+    longer to scale) and clicks land off the drawn waypoints.  A status message long enough to wrap the toolbar
+    changes the box without any window resize.  Oracle: the canvas size contract (backing = CSS size x dpr)."""
+    if not CHROMIUM.exists():
+        pytest.skip("Debian chromium missing: `make browser` installs it")
+    sync_api = pytest.importorskip("playwright.sync_api")
+    settings = ServerSettings(port=0, data_dir=tmp_path / "data")
+    with serve_in_thread(settings) as base, sync_api.sync_playwright() as pw:
+        browser = _launch(pw, tmp_path / "chromium-profile")
+        try:
+            page = browser.pages[0] if browser.pages else browser.new_page()
+            _loopback_only(page, [])
+            page.goto(base + "/", wait_until="load")
+            page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+            for text in ("x", "a status message long enough to wrap the toolbar onto a second row " * 3, "y"):
+                page.evaluate("(t) => { document.getElementById('status').textContent = t; }", text)
+                page.wait_for_function(_CANVAS_FITS, timeout=3_000)
+        finally:
+            browser.close()

@@ -570,7 +570,10 @@
       setStatus(`cannot reach the server: ${e.message || e}`, true);
     }
   }
-  window.addEventListener("resize", resize);
+  // the scene's box changes without a window resize too (the toolbar wraps when the status text grows): a
+  // stale backing store would be stretched by the browser (hull off scale, clicks off the waypoints)
+  if (typeof ResizeObserver !== "undefined") new ResizeObserver(() => resize()).observe(canvas);
+  else window.addEventListener("resize", resize);
 
   // what the end-to-end test (and a curious user's console) can look at
   window.shipsimViewer = {

@@ -271,3 +271,20 @@ def test_ros_graph_metadata(graph):
                   what="ros_discovery_info")
     node = next(n for n in names if n.node_name == "pydyna_simple_node")
     assert node.node_namespace == "/" and len(node.writer_gid_seq) >= 2 and len(node.reader_gid_seq) >= 5
+
+
+def test_a_client_that_goes_away_does_not_stop_the_node(graph):
+    """``ros2 service call`` exits once answered: its request writer goes away and the server's request reader then
+    gets an invalid sample (instance not alive, no writers), which is no request and must not stop the node."""
+    dp = graph["dp"]
+    gone = DataWriter(dp, Topic(dp, "rq/init_simulRequest", InitValuesRequest), qos=ROS_QOS)
+    _wait(lambda: gone.get_matched_subscriptions(), what="the second client's match")
+    gone.write(InitValuesRequest(guid=gone.instance_handle & 0xFFFFFFFFFFFFFFFF, seq=1, initial_state=State(
+        Position(0.0, 0.0, 1.2), Velocity(2.0, 0.0, 0.0), 0.0)))
+    _next_state(graph)  # served: the initial state of that run
+    gone.__del__()  # dds_delete of the writer, as when the client process exits
+    time.sleep(0.5)
+    assert graph["proc"].poll() is None, graph["log"].read_text()
+    graph["state"].take(N=100)
+    _, s0 = _init(graph)  # and it still serves
+    assert s0.time == 0.0

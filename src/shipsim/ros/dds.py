@@ -22,6 +22,7 @@ from typing import Any
 from cyclonedds._clayer import ddspy_take, ddspy_write
 from cyclonedds.core import InstanceState, Policy, Qos, ReadCondition, SampleState, ViewState, WaitSet
 from cyclonedds.domain import Domain, DomainParticipant
+from cyclonedds.internal import InvalidSample
 from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
@@ -222,6 +223,8 @@ class Node:
                     n += 1
         for r, cond, cb in self._readers:
             for s in r.take(N=64, condition=cond):
+                if isinstance(s, InvalidSample):
+                    continue  # an instance state change (e.g. its writer went away), no message
                 cb(s)
                 n += 1
         return n
@@ -336,6 +339,8 @@ class Client:
         while time.monotonic() < deadline:
             self._ws.wait(int(max(deadline - time.monotonic(), 0.001) * 1e9))
             for s in self.reader.take(N=16, condition=self._cond):
+                if isinstance(s, InvalidSample):
+                    continue  # a reply writer went away
                 if s.guid == self.guid and s.seq == self.seq:
                     return s
         raise ServiceTimeoutError(f"service {self.name!r} did not answer request {self.seq} within {timeout_s} s")

@@ -28,6 +28,8 @@ BASE_DOMAIN = 160 + os.getpid() % 30
 
 def _no_orphans(procs):
     assert all(p.proc.poll() is not None for p in procs), "every started node process must have ended"
+    # and each would stop by itself if the launcher were killed (test_nodes_exit_when_their_launcher_is_killed)
+    assert all(f"--parent-pid={os.getpid()}" in p.proc.args for p in procs)
 
 
 def test_lockstep_case3_equals_in_process_run_and_records_a_bag(tmp_path):
@@ -169,3 +171,34 @@ def test_bad_record_options_fail_before_any_process_starts(tmp_path):
     with pytest.raises(InputError, match="unknown topic"):
         launch(load_scenario("case03"), record=tmp_path / "b", topics=["/nope"], on_started=started.extend)
     assert started == []
+
+
+def test_nodes_exit_when_their_launcher_is_killed(tmp_path):
+    """A launcher killed with SIGKILL cannot stop its nodes: each node started with ``--parent-pid`` (as the
+    launcher starts them) watches its parent and stops when it is gone, so no orphan keeps running."""
+    import subprocess
+    import sys
+
+    domain = BASE_DOMAIN + 4
+    env = {**os.environ, "ROS_DOMAIN_ID": str(domain)}
+    script = tmp_path / "launcher.sh"  # a stand-in launcher: a shell that starts the node and waits
+    script.write_text(f"{sys.executable} -m shipsim.ros simulator --scenario case03 --parent-pid $$ "
+                      f"> {tmp_path / 'sim.log'} 2>&1 &\nwait\n")
+    wrapper = subprocess.Popen(["sh", str(script)], env=env)
+    try:
+        deadline = time.monotonic() + 60
+        log = tmp_path / "sim.log"
+        while time.monotonic() < deadline and b"ready" not in (log.read_bytes() if log.exists() else b""):
+            time.sleep(0.1)
+        assert len(_node_pids(domain)) == 1, log.read_text()
+        wrapper.kill()  # the "launcher" dies without stopping its node
+        wrapper.wait()
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and _node_pids(domain):
+            time.sleep(0.1)
+        assert _node_pids(domain) == [], (tmp_path / "sim.log").read_text()
+    finally:
+        for pid in _node_pids(domain):
+            os.kill(pid, signal.SIGKILL)
+        if wrapper.poll() is None:
+            wrapper.kill()

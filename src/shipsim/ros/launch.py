@@ -153,7 +153,8 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
     shutdown_pub: Any = None
     try:
         for name in NODE_NAMES:
-            cmd = [sys.executable, "-m", "shipsim.ros", name, "--scenario-json", str(sc_file), "--seed", str(seed)]
+            cmd = [sys.executable, "-m", "shipsim.ros", name, "--scenario-json", str(sc_file), "--seed", str(seed),
+                   f"--parent-pid={os.getpid()}"]  # a node stops by itself if this launcher is killed
             if lockstep:
                 cmd.append("--precise")
             elif name == "simulator":

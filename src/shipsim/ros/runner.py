@@ -6,6 +6,8 @@ import argparse
 import os
 import signal
 import sys
+import threading
+import time
 from typing import Any
 
 from shipsim.scenario import Scenario, load_scenario
@@ -37,19 +39,43 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--precise", action="store_true", help="exchange the float64 lockstep twins")
     p.add_argument("--pace", type=float, default=0.0, help="simulator only: real time x this factor (0 = lockstep)")
     p.add_argument("--on-finish", default="shutdown", choices=("shutdown", "end"))
+    p.add_argument("--parent-pid", type=int, default=None,
+                   help="stop when this process (the launcher) is gone, even if it could not say so")
     return p
+
+
+PARENT_POLL_S = 0.2
+"""How often a node started with ``--parent-pid`` checks that its parent is still there, s."""
+
+
+def watch_parent(parent_pid: int) -> threading.Thread:
+    """Stop this process (SIGTERM to itself: the node's clean shutdown) once ``parent_pid`` is no longer its
+    parent, i.e. the launcher died, even by SIGKILL, and the node was re-parented."""
+
+    def run() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(PARENT_POLL_S)
+        sys.stderr.write(f"[INFO] [runner]: parent process {parent_pid} is gone; stopping\n")
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    th = threading.Thread(target=run, name="watch-parent", daemon=True)
+    th.start()
+    return th
 
 
 def run_node(name: str, *, scenario: str | None = None, scenario_json: str | None = None,
              vessel: str | None = None, environment: str | None = None, seed: int | None = None,
-             precise: bool = False, pace: float = 0.0, on_finish: str = "shutdown") -> int:
-    """Build and spin one node until ``/shutdown``; returns the exit code."""
+             precise: bool = False, pace: float = 0.0, on_finish: str = "shutdown",
+             parent_pid: int | None = None) -> int:
+    """Build and spin one node until ``/shutdown`` (or until ``parent_pid`` is gone); returns the exit code."""
     from shipsim.ros import nodes
 
     if name not in nodes.NODE_CLASSES:
         sys.stderr.write(f"unknown node {name!r}; choose one of {', '.join(nodes.NODE_NAMES)}\n")
         return 2
     signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
+    if parent_pid is not None:
+        watch_parent(parent_pid)
     if scenario_json:
         from pathlib import Path
 
@@ -77,4 +103,4 @@ def main(argv: list[str] | None = None) -> int:
     a = parser().parse_args(argv)
     return run_node(a.name, scenario=a.scenario, scenario_json=a.scenario_json, vessel=a.vessel,
                     environment=a.environment, seed=a.seed,
-                    precise=a.precise, pace=a.pace, on_finish=a.on_finish)
+                    precise=a.precise, pace=a.pace, on_finish=a.on_finish, parent_pid=a.parent_pid)

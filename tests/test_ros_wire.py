@@ -139,8 +139,9 @@ def graph(tmp_path_factory):
     env = {**os.environ, "ROS_DOMAIN_ID": str(DOMAIN)}
     env.pop("CYCLONEDDS_URI", None)
     with log.open("wb") as fh:
-        proc = subprocess.Popen([sys.executable, "-m", "shipsim.ros", "simulator", "--scenario", "case03"],
-                                stdout=fh, stderr=subprocess.STDOUT, env=env)
+        # --parent-pid: the node stops by itself even if this pytest process is killed before the teardown
+        proc = subprocess.Popen([sys.executable, "-m", "shipsim.ros", "simulator", "--scenario", "case03",
+                                 f"--parent-pid={os.getpid()}"], stdout=fh, stderr=subprocess.STDOUT, env=env)
     domain = Domain(DOMAIN, LOOPBACK)
     dp = DomainParticipant(DOMAIN)
     c = {

@@ -36,8 +36,10 @@ def test_lockstep_case3_equals_in_process_run_and_records_a_bag(tmp_path):
     sc = load_scenario("case03")
     ref = run_scenario(sc, seed=3)
     started = []
+    env_before = os.environ.get("ROS_DOMAIN_ID")
     res = launch(sc, seed=3, record=tmp_path / "bag", domain_id=BASE_DOMAIN, on_started=started.extend)
     _no_orphans(started)
+    assert os.environ.get("ROS_DOMAIN_ID") == env_before  # domain_id is for this launch, not for the caller
     stale = ("if this fails right after a compiled module was edited, clear .cache/numba: numba does not invalidate "
              "a cached kernel when a module it calls changes, so in-process and node processes may run different code")
     assert res.status == ref.status, stale

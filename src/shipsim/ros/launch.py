@@ -166,9 +166,7 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
             procs.append(NodeProcess(name, proc, log_path))
         if on_started is not None:
             on_started(procs)
-        if domain_id is not None:
-            os.environ["ROS_DOMAIN_ID"] = str(domain_id)
-        node = Node("launch_node")
+        node = Node("launch_node", domain_id=domain_id)  # None: ROS_DOMAIN_ID, as the nodes
         rec = Recorder()
         finished = {"flag": False}
         for t in DATA_TOPICS:

@@ -40,6 +40,8 @@ def test_lockstep_case3_equals_in_process_run_and_records_a_bag(tmp_path):
     res = launch(sc, seed=3, record=tmp_path / "bag", domain_id=BASE_DOMAIN, on_started=started.extend)
     _no_orphans(started)
     assert os.environ.get("ROS_DOMAIN_ID") == env_before  # domain_id is for this launch, not for the caller
+    # the guidance ends the run with /end, so no node quits before the last step's commands (seen under load)
+    assert "--on-finish=end" in next(p for p in started if p.name == "los_guidance").proc.args
     stale = ("if this fails right after a compiled module was edited, clear .cache/numba: numba does not invalidate "
              "a cached kernel when a module it calls changes, so in-process and node processes may run different code")
     assert res.status == ref.status, stale
@@ -204,3 +206,27 @@ def test_nodes_exit_when_their_launcher_is_killed(tmp_path):
             os.kill(pid, signal.SIGKILL)
         if wrapper.poll() is None:
             wrapper.kill()
+
+
+def test_settle_waits_for_the_last_rows_of_every_topic():
+    """The end of a run waits until every topic holds the rows counted (not a fixed pause): here the last
+    propeller command arrives 0.5 s late, as it did on a loaded machine."""
+    from shipsim.ros.launch import DATA_TOPICS, Recorder, settle_rows
+
+    rec = Recorder()
+    for t in DATA_TOPICS:
+        rec.add(t, (1.0,))
+    rec.rows["/propeller_rotation"].clear()
+    start = time.monotonic()
+
+    class LateNode:
+        def spin_once(self, timeout_s):
+            time.sleep(timeout_s)
+            if time.monotonic() - start > 0.5 and not rec.rows["/propeller_rotation"]:
+                rec.add("/propeller_rotation", (1.0,))
+
+    settle_rows(LateNode(), rec, lambda: 1, 0.2)
+    assert rec.steps == 1
+    t0 = time.monotonic()
+    settle_rows(LateNode(), rec, lambda: 2, 0.0, max_s=0.3)  # rows that never come: bounded wait
+    assert time.monotonic() - t0 < 1.0

@@ -155,6 +155,11 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
         for name in NODE_NAMES:
             cmd = [sys.executable, "-m", "shipsim.ros", name, "--scenario-json", str(sc_file), "--seed", str(seed),
                    f"--parent-pid={os.getpid()}"]  # a node stops by itself if this launcher is killed
+            if name == "los_guidance":
+                # finished -> /end (the simulator stops stepping), not /shutdown: a node stopped by /shutdown
+                # could quit before the last step's commands reached it (two hops behind the guidance); the
+                # launcher sends /shutdown itself once every topic holds the last row
+                cmd.append("--on-finish=end")
             if lockstep:
                 cmd.append("--precise")
             elif name == "simulator":
@@ -172,7 +177,8 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
         for t in DATA_TOPICS:
             node.raw_subscription(t, convert.TOPIC_TYPES[t], (lambda tt: lambda m: rec.add(tt, m))(t),
                                   precise=lockstep, depth=RECORD_DEPTH)
-        node.subscription("/shutdown", convert.BOOL, lambda m: finished.__setitem__("flag", True))
+        for t in ("/end", "/shutdown"):  # the guidance's "finished" (and a /shutdown from anyone else)
+            node.subscription(t, convert.BOOL, lambda m: finished.__setitem__("flag", True))
         shutdown_pub = node.publisher("/shutdown", convert.BOOL)
         end_pub = node.publisher("/end", convert.BOOL)
         waypoints_pub = node.publisher("/waypoints", convert.WAYPOINTS)
@@ -223,11 +229,6 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
         rows = 0
         last_progress, last_len = time.monotonic(), 0
 
-        def settle(seconds: float) -> None:
-            end = time.monotonic() + seconds
-            while time.monotonic() < end:
-                node.spin_once(0.02)
-
         try:
             while True:
                 # poll (not wake per sample): the recorder is off the critical path and its readers are deep,
@@ -238,11 +239,12 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
                 if n_des != last_len:
                     last_len, last_progress = n_des, time.monotonic()
                 if finished["flag"]:
-                    settle(0.2)  # the guidance stops at the step it finished: its outputs count the rows
+                    # the guidance stops at the step it finished: its outputs count the rows
+                    settle_rows(node, rec, lambda: len(rec.rows["/desired_yaw_angle"]), 0.2)
                     status, rows = "finished", len(rec.rows["/desired_yaw_angle"])
                     break
                 if n_des >= n_max:
-                    settle(0.1)
+                    settle_rows(node, rec, lambda: n_max, 0.1)
                     status = "finished" if finished["flag"] else "time_limit"
                     rows = n_max
                     end_pub.write(convert.bool_msg(True))
@@ -267,9 +269,25 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
         tmp.cleanup()
 
 
+SETTLE_MAX_S = 5.0
+"""Longest wait for the last rows' messages once the run has ended (they cross up to six process hops), s."""
+
+
+def settle_rows(node: Any, rec: Recorder, rows: Callable[[], int], min_s: float,
+                max_s: float = SETTLE_MAX_S) -> None:
+    """Keep taking messages for at least ``min_s`` and until every topic holds ``rows()`` messages (the last
+    rows complete: a fixed pause lost the last propeller command under load) or ``max_s`` has passed."""
+    start = time.monotonic()
+    while True:
+        node.spin_once(0.02)
+        elapsed = time.monotonic() - start
+        if elapsed >= max_s or (elapsed >= min_s and all(len(v) >= rows() for v in rec.rows.values())):
+            return
+
+
 def _wait_matched(node: Node, procs: list[NodeProcess], check_alive: Callable[[], None], deadline: float) -> None:
     """Wait until our data subscriptions see a publisher on every topic (the graph is wired)."""
-    readers = [r for name, r in node.reader_topics if name.startswith("rt/") and "shutdown" not in name]
+    readers = [r for name, r in node.reader_topics if name.startswith("rt/") and name not in ("rt/shutdown", "rt/end")]
     while time.monotonic() < deadline:
         if all(r.get_matched_publications() for r in readers):
             time.sleep(0.2)  # node-to-node matches settle too

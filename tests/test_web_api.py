@@ -488,3 +488,37 @@ def test_serve_command_is_registered_and_checks_its_options() -> None:
     assert r.exit_code != 0 and "port" in r.output
     r = runner.invoke(app, ["serve", "--pace", "-1"])
     assert r.exit_code != 0 and "pace" in r.output
+
+
+def test_live_history_copies_have_equal_columns_while_the_worker_records() -> None:
+    """A viewer joining mid-run (hello) and a partial ``/timeseries`` copy the track the worker appends to; a
+    copy taken between two of the worker's appends had columns of unequal length (pandas: ValueError, a 500).
+    Oracle: every copy is a table (all columns the same length).  The switch interval is shortened so the
+    threads interleave often; before the fix about half the copies were ragged."""
+    import sys
+    import threading
+
+    from shipsim.scenario import case_scenario
+    from shipsim.web.runner import RunHandle
+
+    h = RunHandle(id="x", scenario=case_scenario(3), pace=1.0, source="test", seed=None)
+
+    def worker() -> None:
+        for t in range(1, 3001):
+            h.record({"time": float(t), "x": 1.0, "y": 2.0, "cte": 0.0, "rudder": 0.0, "propeller": 0.0})
+
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)
+    try:
+        th = threading.Thread(target=worker)
+        th.start()
+        ragged = copies = 0
+        while th.is_alive() or copies == 0:
+            c = h.history_copy()
+            copies += 1
+            ragged += len({len(v) for v in c.values()}) > 1
+        th.join()
+    finally:
+        sys.setswitchinterval(old)
+    assert ragged == 0, f"{ragged} of {copies} copies had columns of unequal length"
+    assert len(h.history_copy()["time"]) == 3000

@@ -124,7 +124,7 @@ def _timeseries_frame(c: ServerContext, rec: RunRecord) -> tuple[pd.DataFrame, b
         return pd.read_csv(d / "timeseries.csv"), False
     h: RunHandle | None = c.manager.get(rec.id)
     if h is not None:
-        return pd.DataFrame({k: list(v) for k, v in h.history.items()}), True
+        return pd.DataFrame(h.history_copy()), True
     raise HTTPException(status_code=404, detail={"success": False, "message": f"run {rec.id!r} has no time series"})
 
 

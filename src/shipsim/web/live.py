@@ -56,7 +56,7 @@ async def run_socket(ws: WebSocket, run_id: str) -> None:
     try:
         hello: dict[str, Any] = {"type": "hello", "run": rec.summary(), "scenario": rec.scenario}
         if h is not None and h.active:
-            hello["history"] = clean({k: list(v) for k, v in h.history.items()})
+            hello["history"] = clean(h.history_copy())
             hello["snapshot"] = h.snapshot
             hello["run"].update(status=h.status, progress=h.progress)
         else:  # ended: the stored time series (a fast-time run may have published only once or twice)

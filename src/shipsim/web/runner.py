@@ -177,6 +177,7 @@ class RunHandle:
     final: dict[str, Any] | None = None
     subscribers: list[_Subscriber] = field(default_factory=list)
     lock: threading.Lock = field(default_factory=threading.Lock)
+    history_lock: threading.Lock = field(default_factory=threading.Lock)
 
     @property
     def active(self) -> bool:
@@ -199,9 +200,15 @@ class RunHandle:
             return
         if h["time"] and t - h["time"][-1] < TRACK_SPACING_S:
             return
-        for k in h:
-            v = snap.get(k)
-            h[k].append(float("nan") if v is None else float(v))
+        row = {k: float("nan") if snap.get(k) is None else float(snap[k]) for k in h}
+        with self.history_lock:  # readers copy whole rows (history_copy), never a half-appended one
+            for k, v in row.items():
+                h[k].append(v)
+
+    def history_copy(self) -> dict[str, list[float]]:
+        """A copy of the thinned track and signals, every column the same length (thread-safe)."""
+        with self.history_lock:
+            return {k: list(v) for k, v in self.history.items()}
 
 
 class RunManager:

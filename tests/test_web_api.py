@@ -471,6 +471,8 @@ def test_bag_route(client: TestClient, tmp_path: Path) -> None:
     _wait(client, run_id)
     r = client.get(f"/runs/{run_id}/bag")
     assert r.status_code == 200 and r.headers["content-type"] == "application/zip"
+    names = sorted(zipfile.ZipFile(io.BytesIO(r.content)).namelist())
+    assert names == [f"{run_id}/bag.mcap", f"{run_id}/metadata.yaml"]  # not the temporary folder's name
     zipfile.ZipFile(io.BytesIO(r.content)).extractall(tmp_path / "unzipped")
     info = bag_info(tmp_path / "unzipped" / run_id)  # rosbags reads it back
     assert "/state" in {t.topic for t in info.topics}

@@ -66,7 +66,7 @@ TRACK_SPACING_S = 1.0
 def write_run_bag(run_dir: str) -> str:
     """Write ``<run_dir>/bag`` (rosbag2, MCAP) from a run's stored files with ``shipsim.record.write_bag``.
 
-    Runs in the helper process.  The bag is written to ``bag.partial`` and renamed, so a half-written bag is
+    Runs in the helper process.  The bag is written under ``bag.partial/`` and moved, so a half-written bag is
     never served.
     """
     import shutil
@@ -87,10 +87,13 @@ def write_run_bag(run_dir: str) -> str:
         status = RunStatus.STOPPED
     result = RunResult(scenario=scenario, seed=int(meta.get("seed") or 0), status=status, metrics={},
                        timeseries=pd.read_parquet(d / "timeseries.parquet"))
-    partial = d / "bag.partial"
-    shutil.rmtree(partial, ignore_errors=True)
-    write_bag(result, partial)
-    partial.rename(d / "bag")
+    # rosbag2 names the storage file after its folder: write <tmp>/bag (so bag/bag.mcap), then move it in place
+    tmp = d / "bag.partial"
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir()
+    write_bag(result, tmp / "bag")
+    (tmp / "bag").rename(d / "bag")
+    tmp.rmdir()
     return str(d / "bag")
 
 

@@ -196,6 +196,18 @@ def test_initial_condition_on_waypoint_zero_is_422(client: TestClient) -> None:
     assert _fields(client.post("/initialCondition", json=body)) == ["position"]
 
 
+def test_initial_condition_on_the_base_cases_waypoint_zero_is_422(client: TestClient) -> None:
+    """No waypoints set yet: /start would take the base case's, so a start point on its waypoint 0 is refused
+    where it is given (it was accepted, and GET /start then answered 422 on a "body" it does not have)."""
+    wp0 = client.get("/cases/case01").json()["waypoints"][0]  # the server's --base-case
+    body = {"position": {"x": wp0["x"], "y": wp0["y"], "theta": 0.0}, "velocity": {"u": 1.0, "v": 0.0, "r": 0.0}}
+    assert _fields(client.post("/initialCondition", json=body)) == ["position"]
+    assert client.app.state.ctx.session.initial is None  # type: ignore[attr-defined]
+    r = client.get("/start")
+    assert r.status_code == 200 and r.json()["success"] is True
+    client.get("/end")
+
+
 def test_from_gui_takes_the_viewers_waypoints(client: TestClient) -> None:
     gui = {"waypoints": [{"x": 100.0, "y": 700.0, "speed": 3.0}, {"x": 900.0, "y": 900.0, "speed": 4.0}]}
     assert client.post("/gui/waypoints", json=gui).status_code == 200

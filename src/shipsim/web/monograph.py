@@ -52,9 +52,10 @@ def initial_condition(body: InitialConditionBody, c: ServerContext = Depends(ctx
         state = InitialState(x=p.x, y=p.y, theta=p.theta, u=v.u, v=v.v, r=v.r)
     except ValidationError as exc:
         raise from_pydantic(exc, rename=_IC_RENAME) from None
+    base_wps = _base(c).waypoints  # what /start takes when no waypoints are set
     with c.session.lock:
-        wps = c.session.waypoints
-        if wps and math.hypot(wps[0].x - state.x, wps[0].y - state.y) < LEG_MIN_M:
+        wps = c.session.waypoints or base_wps
+        if math.hypot(wps[0].x - state.x, wps[0].y - state.y) < LEG_MIN_M:
             raise FieldError([("position", "the start point equals waypoint 0: the first leg would have no length")])
         c.session.initial = state
     return _answer(True)

@@ -192,8 +192,8 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
                 bag.add_topic(t, convert.TOPIC_TYPES[t])
 
                 def _rec(data: bytes, tt: str = t) -> None:
-                    if tt == "/state":
-                        last_t["ns"] = round(state_codec.unpack(data)[6] * 1e9)
+                    if tt == "/state":  # the state's time is k * dt; its float32 field is off by up to ~30 us
+                        last_t["ns"] = round(round(state_codec.unpack(data)[6] / scenario.dt) * scenario.dt * 1e9)
                     assert bag is not None
                     bag.write(tt, last_t["ns"], data)
                 node.raw_subscription(t, convert.TOPIC_TYPES[t], _rec, depth=RECORD_DEPTH, as_bytes=True)

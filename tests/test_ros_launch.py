@@ -234,3 +234,16 @@ def test_settle_waits_for_the_last_rows_of_every_topic():
     t0 = time.monotonic()
     settle_rows(LateNode(), rec, lambda: 2, 0.0, max_s=0.3)  # rows that never come: bounded wait
     assert time.monotonic() - t0 < 1.0
+
+
+def test_cli_launch_error_before_the_run_claims_no_bag(tmp_path):
+    from typer.testing import CliRunner
+
+    from shipsim.cli import app
+
+    (tmp_path / "old").mkdir()
+    out = CliRunner().invoke(app, ["launch", "case03", "--record", str(tmp_path / "old")])
+    assert out.exit_code == 2 and "already exists" in out.output
+    assert "readable" not in out.output  # no bag was written by this launch
+    out = CliRunner().invoke(app, ["launch", "no_such_case", "--record", str(tmp_path / "new")])
+    assert out.exit_code == 2 and "readable" not in out.output and not (tmp_path / "new").exists()

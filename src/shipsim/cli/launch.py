@@ -31,7 +31,7 @@ def register(app: typer.Typer) -> None:
         """Start every node as its own process, run SCENARIO to the end, print the metrics, stop every process."""
         from shipsim.campaign import campaign_success
         from shipsim.errors import ShipsimError
-        from shipsim.ros.launch import launch
+        from shipsim.ros.launch import LaunchTimeoutError, NodeDiedError, launch
         from shipsim.scenario import load_scenario
 
         try:
@@ -40,7 +40,9 @@ def register(app: typer.Typer) -> None:
                          log_dir=log_dir)
         except ShipsimError as exc:
             typer.echo(f"error: {exc}", err=True)
-            if record is not None:
+            # only a run that had started has a bag of its own (earlier errors happen before it is created)
+            if record is not None and isinstance(exc, NodeDiedError | LaunchTimeoutError) and (
+                    record / "metadata.yaml").is_file():
                 typer.echo(f"the bag in {record} was closed and is readable", err=True)
             raise typer.Exit(2) from None
         except KeyboardInterrupt:  # during start-up (once running, Ctrl-C ends the run with status "stopped")

@@ -375,6 +375,15 @@ def test_browser_guard(client: TestClient) -> None:
     assert client.get("/cases", headers={"Host": "[::1]:5000"}).status_code == 200
 
 
+def test_browser_guard_refuses_pages_of_other_local_ports(client: TestClient) -> None:
+    """A page served from another port of this machine (a notebook, a dev server) is "same-site" to the
+    browser, not "same-origin": it must not reach /shutdown or /start either (an <img src> would do it)."""
+    assert client.get("/shutdown", headers={"Sec-Fetch-Site": "same-site"}).status_code == 403
+    assert client.get("/start", headers={"Sec-Fetch-Site": "same-site"}).status_code == 403
+    assert client.get("/cases", headers={"Sec-Fetch-Site": "none"}).status_code == 200  # typed in the address bar
+    assert client.get("/cases", headers={"Sec-Fetch-Site": "same-origin"}).status_code == 200
+
+
 def test_too_many_runs_is_503_and_long_runs_422(tmp_path: Path) -> None:
     with _client(tmp_path, max_active=2, max_parallel=1) as c:
         ids = [c.post("/runs", json={"case": "case03", "pace": 1.0}).json()["id"] for _ in range(2)]

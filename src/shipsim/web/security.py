@@ -133,10 +133,11 @@ def _host_name(host_header: str) -> str:
 class BrowserGuardMiddleware:
     """Against other web sites driving the server through a visitor's browser.
 
-    Requests a browser marks ``Sec-Fetch-Site: cross-site`` are refused (403): a page elsewhere cannot make
-    a browser call ``GET /start`` or ``/shutdown`` here.  When the server is loopback-only (no token), the
-    ``Host`` header must name this machine too (DNS rebinding).  HTTP clients such as curl or Insomnia send
-    neither header and pass.
+    Requests a browser marks ``Sec-Fetch-Site: cross-site`` or ``same-site`` (a page of another port of the
+    same host) are refused (403): a page elsewhere cannot make a browser call ``GET /start`` or ``/shutdown``
+    here; the viewer's own requests are ``same-origin``, typed addresses ``none``.  When the server is
+    loopback-only (no token), the ``Host`` header must name this machine too (DNS rebinding).  HTTP clients
+    such as curl or Insomnia send neither header and pass.
     """
 
     def __init__(self, app: ASGIApp, loopback_only: bool) -> None:
@@ -149,8 +150,9 @@ class BrowserGuardMiddleware:
             return
         reason = None
         for name, value in scope.get("headers", []):
-            if name == b"sec-fetch-site" and value.strip().lower() == b"cross-site":
-                reason = "cross-site browser requests are refused"
+            if name == b"sec-fetch-site" and value.strip().lower() in (b"cross-site", b"same-site"):
+                # same-site: another port of the same host (browsers ignore ports for sites), not this page
+                reason = "browser requests from other sites or ports are refused"
             elif name == b"host" and self.loopback_only:
                 from shipsim.web.settings import is_loopback
 

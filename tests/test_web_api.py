@@ -235,6 +235,8 @@ def test_start_answers_504_when_the_run_does_not_start_in_time(tmp_path: Path) -
     with _client(tmp_path, factory=slow, start_timeout_s=0.2) as c:
         r = c.get("/start")
         assert r.status_code == 504 and r.json()["success"] is False
+        # a failure answer starts nothing: the late run is ended, not left to sail off later
+        assert _wait(c, r.json()["run_id"])["status"] == "stopped"
 
 
 # ---- the runs API --------------------------------------------------------------------------------------

@@ -142,6 +142,7 @@ def start(
     with c.session.lock:
         c.session.current_run = handle.id
     if not handle.ready.wait(c.settings.start_timeout_s):
+        c.manager.stop(handle.id)  # the answer says it failed: it must not start later (queued or slow to build)
         return _answer(False, 504, run_id=handle.id)
     if handle.status == "error":
         return _answer(False, 500, run_id=handle.id, error=handle.error)

@@ -170,10 +170,16 @@ def test_ctrl_c_stops_the_run_and_every_process(tmp_path):
     assert _node_pids(domain) == []
 
 
-def test_bad_record_options_fail_before_any_process_starts(tmp_path):
+def test_bad_record_options_fail_before_any_process_starts(tmp_path, monkeypatch):
     from shipsim.errors import InputError
 
     started = []
+    monkeypatch.setenv("ROS_DOMAIN_ID", "300")
+    with pytest.raises(InputError, match=r"ROS_DOMAIN_ID=300 must be in \[0, 232\]"):
+        launch(load_scenario("case03"), on_started=started.extend)
+    with pytest.raises(InputError, match=r"domain 233 must be in \[0, 232\]"):
+        launch(load_scenario("case03"), domain_id=233, on_started=started.extend)
+    monkeypatch.delenv("ROS_DOMAIN_ID")
     with pytest.raises(InputError, match="already exists"):
         launch(load_scenario("case03"), record=tmp_path, on_started=started.extend)
     with pytest.raises(InputError, match="unknown topic"):

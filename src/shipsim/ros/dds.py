@@ -64,6 +64,13 @@ def ros_domain_id() -> int:
     return value
 
 
+def check_domain_id(domain_id: int) -> int:
+    """``domain_id`` if it is a valid DDS domain for ROS 2 (0 to 232), else InputError."""
+    if not 0 <= int(domain_id) <= 232:
+        raise InputError(f"domain {domain_id} must be in [0, 232] (as ROS_DOMAIN_ID)")
+    return int(domain_id)
+
+
 _DOMAINS: dict[int, Domain] = {}
 
 
@@ -107,7 +114,7 @@ class Node:
     def __init__(self, name: str, namespace: str = "/", domain_id: int | None = None) -> None:
         self.name = name
         self.namespace = namespace
-        self.domain_id = ros_domain_id() if domain_id is None else domain_id
+        self.domain_id = ros_domain_id() if domain_id is None else check_domain_id(domain_id)
         ensure_domain(self.domain_id)
         self.dp = DomainParticipant(self.domain_id, qos=Qos(Policy.Userdata(data=b"enclave=/;")))
         self.waitset = WaitSet(self.dp)

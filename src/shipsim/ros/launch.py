@@ -26,7 +26,7 @@ import pandas as pd
 
 from shipsim.errors import InputError, ShipsimError
 from shipsim.ros import convert, rostypes
-from shipsim.ros.dds import Node
+from shipsim.ros.dds import Node, check_domain_id, ros_domain_id
 from shipsim.ros.nodes import NODE_NAMES
 from shipsim.scenario import Scenario
 
@@ -134,6 +134,10 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
 
     seed = scenario.seed if seed is None else int(seed)
     lockstep = pace <= 0.0
+    if domain_id is None:
+        ros_domain_id()  # a bad ROS_DOMAIN_ID fails here, before any process starts
+    else:
+        check_domain_id(domain_id)
     if record is not None and Path(record).exists():
         raise InputError(f"bag directory {record} already exists; choose a new path")
     unknown = [t for t in (topics or []) if ("/" + t.lstrip("/")) not in DATA_TOPICS]

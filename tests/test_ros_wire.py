@@ -289,3 +289,20 @@ def test_a_client_that_goes_away_does_not_stop_the_node(graph):
     graph["state"].take(N=100)
     _, s0 = _init(graph)  # and it still serves
     assert s0.time == 0.0
+
+
+def test_an_invalid_request_is_rejected_and_the_node_keeps_serving(graph):
+    """A request the block refuses (a NaN initial position) is answered, logged with the block's reason, and
+    changes nothing; the node keeps serving (it used to die on the exception)."""
+    c = graph
+    c["seq"] += 1
+    guid = c["req"].instance_handle & 0xFFFFFFFFFFFFFFFF
+    c["req"].write(InitValuesRequest(guid=guid, seq=c["seq"], initial_state=State(
+        Position(math.nan, 0.0, 1.2), Velocity(2.0, 0.0, 0.0), 0.0)))
+    _wait(lambda: [s for s in c["rep"].take(N=10) if s.guid == guid and s.seq == c["seq"]],
+          what="the answer to the invalid request")
+    assert _wait(lambda: "initial_state.x must be finite" in c["log"].read_text(), what="the logged reason")
+    assert c["proc"].poll() is None
+    c["state"].take(N=100)
+    _, s0 = _init(c)
+    assert s0.time == 0.0

@@ -15,6 +15,7 @@ What a ROS 2 node sees of ours (ros2-interop.md has the sources):
 from __future__ import annotations
 
 import os
+import sys
 import time
 from collections.abc import Callable
 from typing import Any
@@ -28,7 +29,7 @@ from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
-from shipsim.errors import InputError
+from shipsim.errors import InputError, ShipsimError
 from shipsim.ros import rostypes
 
 LOOPBACK_CONFIG = """<CycloneDDS xmlns="https://cdds.io/config">
@@ -272,6 +273,7 @@ class Service:
         self.node = node
         self.req_cls, self.resp_cls = rostypes.srv_types(srvtype)
         self.handler = handler
+        self.name = name
         tag = f"serviceid={_gid_string(node.dp)};typehash={rostypes.rihs01(srvtype)};"
         self.reader = node.create_reader(dds_topic_name(name, "rq", "Request"), self.req_cls, tag, self._on_request)
         self.writer = node.create_writer(dds_topic_name(name, "rr", "Reply"), self.resp_cls, tag)
@@ -302,7 +304,12 @@ class Service:
 
     def _on_request(self, req: Any) -> None:
         resp = self.resp_cls(guid=req.guid, seq=req.seq)
-        self.handler(req, resp)
+        try:
+            self.handler(req, resp)
+        except ShipsimError as exc:  # a request the block refuses: log why, answer the defaults, keep serving
+            resp = self.resp_cls(guid=req.guid, seq=req.seq)
+            sys.stderr.write(f"[ERROR] [{self.node.name}]: rejected {self.name} request {req.seq}: {exc}\n")
+            sys.stderr.flush()
         self._client_matched(req.sample_info.publication_handle)
         self.writer.write(resp)
 

@@ -547,3 +547,24 @@ def test_live_history_copies_have_equal_columns_while_the_worker_records() -> No
         sys.setswitchinterval(old)
     assert ragged == 0, f"{ragged} of {copies} copies had columns of unequal length"
     assert len(h.history_copy()["time"]) == 3000
+
+
+def test_serve_in_thread_keeps_the_free_port_it_picked(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """port=0: the port must be held from the moment it is picked; another process taking it before the server
+    binds (here: a socket listening on the port free_port names) made the start fail."""
+    import socket
+    import urllib.request
+
+    from shipsim.web import background
+
+    taken = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    taken.bind(("127.0.0.1", 0))
+    taken.listen()
+    try:
+        monkeypatch.setattr(background, "free_port", lambda host="127.0.0.1": int(taken.getsockname()[1]))
+        with background.serve_in_thread(ServerSettings(port=0, data_dir=tmp_path / "data")) as base:
+            r = urllib.request.urlopen(f"{base}/config", timeout=10)  # loopback only
+            assert json.loads(r.read())["base_case"] == "case01"
+            r.close()
+    finally:
+        taken.close()

@@ -232,8 +232,10 @@ def test_end_then_new_init_simul_starts_a_new_run(graph):
 
     _init(graph)
     _step(graph, 0.0, 1.0)
+    ended = graph["log"].read_text().count("user requested simulation to end")
     graph["end"].write(Bool(True))
-    time.sleep(0.3)
+    # wait for the node to have handled `end` (a fixed pause let late commands step the ship under load)
+    _wait(lambda: graph["log"].read_text().count("user requested simulation to end") > ended, what="end handled")
     graph["rudder"].write(Float32(0.0))
     graph["prop"].write(Float32(1.0))
     time.sleep(0.3)

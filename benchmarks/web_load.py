@@ -82,32 +82,44 @@ async def _hammer(base: str, run_ids: list[str], n_requests: int, n_clients: int
 
 
 @contextlib.contextmanager
-def _server_process(data_dir: Path, max_parallel: int) -> Iterator[str]:
-    """``shipsim serve`` in a child process on 127.0.0.1 (a free port); yields the base URL."""
-    port = free_port()
-    cmd = [sys.executable, "-c", "from shipsim.cli import main; main()", "serve", "--port", str(port),
-           "--data-dir", str(data_dir), "--max-parallel", str(max_parallel), "--log-level", "warning"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    base = f"http://127.0.0.1:{port}"
-    try:
-        t0 = time.monotonic()
-        while True:
-            try:
-                if httpx.get(f"{base}/config", timeout=1.0).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                pass
-            if proc.poll() is not None or time.monotonic() - t0 > 60.0:
-                raise RuntimeError(f"shipsim serve did not start: {proc.stderr.read() if proc.stderr else ''}")
-            time.sleep(0.1)
-        yield base
-    finally:
-        proc.send_signal(signal.SIGINT)
+def _server_process(data_dir: Path, max_parallel: int, attempts: int = 3) -> Iterator[str]:
+    """``shipsim serve`` in a child process on 127.0.0.1 (a free port); yields the base URL.
+
+    The port is picked here and bound by the child a moment later; when another process took it meanwhile
+    (the child exits with "address already in use"), another port is tried, ``attempts`` times in all.
+    """
+    for attempt in range(1, attempts + 1):
+        port = free_port()
+        cmd = [sys.executable, "-c", "from shipsim.cli import main; main()", "serve", "--port", str(port),
+               "--data-dir", str(data_dir), "--max-parallel", str(max_parallel), "--log-level", "warning"]
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        base = f"http://127.0.0.1:{port}"
         try:
-            proc.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+            t0 = time.monotonic()
+            while True:
+                try:
+                    if httpx.get(f"{base}/config", timeout=1.0).status_code == 200:
+                        break
+                except httpx.HTTPError:
+                    pass
+                if proc.poll() is not None or time.monotonic() - t0 > 60.0:
+                    err = proc.stderr.read() if proc.stderr and proc.poll() is not None else ""
+                    if "address already in use" in err.lower() and attempt < attempts:
+                        break
+                    raise RuntimeError(f"shipsim serve did not start: {err}")
+                time.sleep(0.1)
+            if proc.poll() is not None:  # the port was taken: try another
+                continue
+            yield base
+            return
+        finally:
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGINT)
+                try:
+                    proc.wait(timeout=30)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+                    proc.wait()
 
 
 def run_load(

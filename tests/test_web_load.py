@@ -9,6 +9,8 @@ from __future__ import annotations
 import importlib.util
 from pathlib import Path
 
+import pytest
+
 BENCH = Path(__file__).resolve().parents[1] / "benchmarks" / "web_load.py"
 
 
@@ -26,3 +28,27 @@ def test_500_status_requests_from_20_clients_while_4_runs_go() -> None:
     assert res["requests"] == 500 and res["errors"] == []
     assert res["run_status_after_load"] == ["running"] * 4  # the runs went on during the whole load
     assert res["p99_ms"] < 2000.0
+
+
+def test_the_load_server_survives_a_port_taken_before_it_binds(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    """The child binds the port a moment after it is picked; another process taking it meanwhile (here: a socket
+    listening on the first port picked) made the check fail instead of trying another port."""
+    import socket
+
+    import httpx
+
+    spec = importlib.util.spec_from_file_location("web_load", BENCH)
+    assert spec and spec.loader
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    taken = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    taken.bind(("127.0.0.1", 0))
+    taken.listen()
+    ports = iter([int(taken.getsockname()[1])])
+    real = mod.free_port
+    monkeypatch.setattr(mod, "free_port", lambda host="127.0.0.1": next(ports, None) or real(host))
+    try:
+        with mod._server_process(tmp_path, 1) as base:
+            assert httpx.get(f"{base}/config", timeout=10.0).json()["base_case"] == "case01"  # loopback only
+    finally:
+        taken.close()

@@ -18,12 +18,13 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from ros_domains import claim
 from shipsim.record import bag_info, read_messages
 from shipsim.ros.launch import NodeDiedError, launch
 from shipsim.run import run_scenario
 from shipsim.scenario import load_scenario
 
-BASE_DOMAIN = 160 + os.getpid() % 30
+BASE_DOMAIN = claim(160, 198, count=5)  # five domains of this test process's own (see ros_domains.py)
 
 
 def _no_orphans(procs):
@@ -253,3 +254,14 @@ def test_cli_launch_error_before_the_run_claims_no_bag(tmp_path):
     assert "readable" not in out.output  # no bag was written by this launch
     out = CliRunner().invoke(app, ["launch", "no_such_case", "--record", str(tmp_path / "new")])
     assert out.exit_code == 2 and "readable" not in out.output and not (tmp_path / "new").exists()
+
+
+def test_two_test_processes_never_claim_the_same_domain(tmp_path):
+    """Two test runs at once: the second process gets other domains than this one's (oracle: the lock files)."""
+    import subprocess
+    import sys
+
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); from ros_domains import claim; "
+            "print(claim(160, 198, count=5))")
+    other = int(subprocess.check_output([sys.executable, "-c", code, str(Path(__file__).parent)], text=True))
+    assert not set(range(other, other + 5)) & set(range(BASE_DOMAIN, BASE_DOMAIN + 5))

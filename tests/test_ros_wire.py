@@ -27,6 +27,7 @@ from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
+from ros_domains import claim
 from shipsim.scenario import load_scenario
 from shipsim.state import ShipState
 
@@ -119,7 +120,7 @@ LOOPBACK = ("<CycloneDDS><Domain Id='any'><General><Interfaces><NetworkInterface
             "</Discovery></Domain></CycloneDDS>")
 ROS_QOS = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.Durability.Volatile,
               Policy.History.KeepLast(10))
-DOMAIN = 120 + os.getpid() % 40
+DOMAIN = claim(120, 159)  # a domain of this test process's own (see ros_domains.py)
 
 
 def _wait(cond, timeout=30.0, what="condition"):

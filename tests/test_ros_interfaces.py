@@ -152,6 +152,12 @@ def test_rihs01_reference_values():
         "RIHS01_8c61e418ddd448be8d36fc2e32564f8addc8615069d00e7e90804f668a3d7f38")
     assert itf.rihs01("rmw_dds_common/msg/ParticipantEntitiesInfo") == (
         "RIHS01_91a0593bacdcc50ea9bdcf849a938b128412cc1ea821245c663bcd26f83c295e")
+    # std_msgs as ROS 2 Jazzy publishes them (golden values hard-coded by independent public ROS 2 client
+    # libraries, e.g. Rust and C++ type-support tables): oracles that do not go through rosbags
+    assert itf.rihs01("std_msgs/msg/Float32") == (
+        "RIHS01_7170d3d8f841f7be3172ce5f4f59f3a4d7f63b0447e8b33327601ad64d83d6e2")
+    assert itf.rihs01("std_msgs/msg/Bool") == (
+        "RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9")
 
 
 def test_rihs01_of_a_service_equals_rosidl_generated_c():

@@ -453,7 +453,9 @@ def test_scenario_check_accepts_json_and_toml(client: TestClient) -> None:
 
 
 def test_websocket_streams_hello_states_and_end(client: TestClient) -> None:
-    run_id = client.post("/runs", json={"scenario": short_case(60.0), "pace": 200.0}).json()["id"]
+    # 3 s of wall time: a client connecting late on a loaded machine still sees it run (at pace 200 the run
+    # was over in 0.3 s, and a 0.6 s delay before connecting left no state messages)
+    run_id = client.post("/runs", json={"scenario": short_case(60.0), "pace": 20.0}).json()["id"]
     with client.websocket_connect(f"/ws/runs/{run_id}", headers=LOCAL) as ws:
         hello = ws.receive_json()
         assert hello["type"] == "hello" and hello["scenario"]["name"] == "case03"

@@ -63,8 +63,12 @@ def test_lockstep_case3_equals_in_process_run_and_records_a_bag(tmp_path):
     assert info.storage == "mcap" and info.version == 9
     # stamps: the simulation time in ns, as `shipsim run --bag` stamps it (not the float32 time field's value,
     # which is off by up to 30 us at t = 940 s)
-    stamps = [t_ns for _, t_ns, _ in read_messages(tmp_path / "bag", ["/state"])]
-    assert stamps[: len(a)] == [round(t * 1e9) for t in a["time"]]
+    # every topic: message k belongs to step k (a topic without a time field was stamped with the time of the
+    # latest state the recorder had taken, up to 64 messages in one batch, 0.7 s off at the start)
+    want = [round(t * 1e9) for t in a["time"]]
+    for topic in ("/state", "/filtered_state", "/desired_yaw_angle", "/rudder_angle", "/propeller_rotation"):
+        stamps = [t_ns for _, t_ns, _ in read_messages(tmp_path / "bag", [topic])]
+        assert stamps[: len(a)] == want, topic
     first = next(m for t, _, m in read_messages(tmp_path / "bag", ["/state"]))
     assert first["position"]["x"] == pytest.approx(a["x"].iloc[0], rel=1e-6)  # the float32 ROS topic
 

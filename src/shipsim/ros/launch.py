@@ -190,16 +190,23 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
             chosen = [t if t.startswith("/") else "/" + t for t in (topics or list(DATA_TOPICS))]
             bag = BagWriter(record, storage=storage, distro=distro)
             bag.open()
-            last_t = {"ns": 0}
             state_codec = rostypes.flat_codec(convert.STATE)
+            dt = scenario.dt
+            counts = dict.fromkeys(chosen, 0)
             for t in chosen:
                 bag.add_topic(t, convert.TOPIC_TYPES[t])
 
                 def _rec(data: bytes, tt: str = t) -> None:
-                    if tt == "/state":  # the state's time is k * dt; its float32 field is off by up to ~30 us
-                        last_t["ns"] = round(round(state_codec.unpack(data)[6] / scenario.dt) * scenario.dt * 1e9)
+                    # stamp: the simulation time of the message's step, k * dt in ns (as write_bag stamps a run):
+                    # a State carries its time (float32, ~30 us off at 940 s, hence snapped to the step); on the
+                    # other topics the k-th message is step k's (one per step, reliable, in order)
+                    if convert.TOPIC_TYPES[tt] == convert.STATE:
+                        k = round(state_codec.unpack(data)[6] / dt)
+                    else:
+                        k = counts[tt]
+                    counts[tt] += 1
                     assert bag is not None
-                    bag.write(tt, last_t["ns"], data)
+                    bag.write(tt, round(k * dt * 1e9), data)
                 node.raw_subscription(t, convert.TOPIC_TYPES[t], _rec, depth=RECORD_DEPTH, as_bytes=True)
         clients = {s: node.client(s, convert.INIT_VALUES) for s in
                    ("/init_setpoints", "/init_surge_control", "/init_yaw_control", "/init_simul")}

@@ -103,3 +103,15 @@ def test_export_csv_and_cli(tmp_path):
     out = runner.invoke(app, ["bag", "info", str(tmp_path)])
     assert out.exit_code == 2 and "not a rosbag2 bag" in out.output
     assert bag_info(tmp_path / "b").duration_s == pytest.approx(0.7)
+
+
+def test_topic_selection_when_reading(tmp_path):
+    """`-t state` means /state (as on launch), and a topic the bag does not hold is an error naming the ones it
+    does: both used to export every topic (rosbags reads all connections when given none)."""
+    write_bag(_result(4), tmp_path / "b")
+    files = export_csv(tmp_path / "b", tmp_path / "csv", ["state"])
+    assert [f.name for f in files] == ["state.csv"]
+    with pytest.raises(InputError, match=r"no topic\(s\) \['/nope'\].*/state"):
+        list(read_messages(tmp_path / "b", ["/nope"]))
+    out = CliRunner().invoke(app, ["bag", "export", str(tmp_path / "b"), "-o", str(tmp_path / "c"), "-t", "/nope"])
+    assert out.exit_code == 2 and not (tmp_path / "c").exists()

@@ -177,8 +177,14 @@ def read_messages(path: str | os.PathLike[str], topics: Iterable[str] | None = N
         for c in r.connections:
             defs.update(_types_from_stored(c.msgdef.data, c.msgtype, get_types_from_msg))
         ts.register(defs)
-        wanted = set(topics) if topics else None
-        conns = [c for c in r.connections if wanted is None or c.topic in wanted]
+        conns = list(r.connections)
+        if topics:
+            wanted = {t if t.startswith("/") else "/" + t for t in topics}  # `state` is /state, as on launch
+            missing = sorted(wanted - {c.topic for c in conns})
+            if missing:  # (rosbags would read every connection when given none)
+                raise InputError(f"{path}: no topic(s) {missing} in this bag; it holds "
+                                 f"{', '.join(sorted(c.topic for c in conns))}")
+            conns = [c for c in conns if c.topic in wanted]
         for c, t_ns, raw in r.messages(connections=conns):
             yield c.topic, t_ns, _plain(ts.deserialize_cdr(raw, c.msgtype))
 
@@ -222,7 +228,6 @@ def export_csv(path: str | os.PathLike[str], out_dir: str | os.PathLike[str],
     """Write one CSV per topic (``state.csv`` for ``/state``): a ``t_ns`` column, then the message fields
     flattened with dots (``position.x``); arrays as space-separated values.  Returns the files written."""
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     writers: dict[str, tuple[Any, Any]] = {}
     files: list[Path] = []
     try:
@@ -230,6 +235,7 @@ def export_csv(path: str | os.PathLike[str], out_dir: str | os.PathLike[str],
             row: dict[str, Any] = {"t_ns": t_ns}
             _flatten("", msg, row)
             if topic not in writers:
+                out.mkdir(parents=True, exist_ok=True)  # only once there is something to write
                 f = (out / (topic.strip("/").replace("/", "__") + ".csv")).open("w", newline="")
                 w = csv.DictWriter(f, fieldnames=list(row))
                 w.writeheader()

@@ -149,30 +149,34 @@ def _node_pids(domain: int) -> list[int]:
     return out
 
 
-def test_ctrl_c_stops_the_run_and_every_process(tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_ctrl_c_or_sigterm_stops_the_run_and_every_process_and_closes_the_bag(tmp_path, sig):
+    """Ctrl-C (SIGINT) or a plain `kill` (SIGTERM) mid-run: status "stopped", every node stopped and the bag
+    closed (readable).  SIGTERM used to end the launcher at once: no metadata.yaml, an unreadable bag."""
     import subprocess
     import sys
 
     domain = BASE_DOMAIN + 3
     env = {**os.environ, "ROS_DOMAIN_ID": str(domain)}
     proc = subprocess.Popen([sys.executable, "-c", "from shipsim.cli import main; main()", "launch", "case03",
-                             "--pace", "1", "--log-dir", str(tmp_path), "--json"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+                             "--pace", "1", "--log-dir", str(tmp_path / "logs"), "--record", str(tmp_path / "bag"),
+                             "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
     try:
         deadline = time.monotonic() + 90
-        log = tmp_path / "simulator.log"
+        log = tmp_path / "logs" / "simulator.log"
         while time.monotonic() < deadline and not (log.exists() and b"initializing" in log.read_bytes()):
             time.sleep(0.1)
         assert len(_node_pids(domain)) == 7
         time.sleep(0.5)
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(sig)
         out, _err = proc.communicate(timeout=30)
     finally:
         if proc.poll() is None:
             proc.kill()
-    assert proc.returncode == 0
+    assert proc.returncode == 0, _err.decode()
     assert json.loads(out.decode().strip().splitlines()[-1])["runs"][0]["status"] == "stopped"
     assert _node_pids(domain) == []
+    assert bag_info(tmp_path / "bag").count > 0
 
 
 def test_bad_record_options_fail_before_any_process_starts(tmp_path, monkeypatch):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import signal
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -34,6 +35,10 @@ def register(app: typer.Typer) -> None:
         from shipsim.ros.launch import LaunchTimeoutError, NodeDiedError, launch
         from shipsim.scenario import load_scenario
 
+        def _terminate(*_: object) -> None:
+            raise KeyboardInterrupt  # a plain `kill` ends the run as Ctrl-C does: nodes stopped, bag closed
+
+        previous = signal.signal(signal.SIGTERM, _terminate)
         try:
             sc = load_scenario(scenario)
             res = launch(sc, seed=seed, record=record, storage=storage, distro=distro, topics=topic, pace=pace,
@@ -48,6 +53,8 @@ def register(app: typer.Typer) -> None:
         except KeyboardInterrupt:  # during start-up (once running, Ctrl-C ends the run with status "stopped")
             typer.echo("interrupted; every node process was stopped", err=True)
             raise typer.Exit(130) from None
+        finally:
+            signal.signal(signal.SIGTERM, previous)
         summary = {"runs": [res.to_json_dict()], "success": campaign_success([res])}
         if as_json:
             sys.stdout.write(json.dumps(summary) + "\n")

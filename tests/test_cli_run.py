@@ -63,3 +63,22 @@ def test_bad_scenario_file_names_the_field(tmp_path: Path) -> None:
     res = runner.invoke(app, ["run", str(f)])
     assert res.exit_code == 2
     assert "R_w" in res.output
+
+
+def test_run_bag_options_and_early_checks(tmp_path: Path) -> None:
+    from shipsim.record import bag_info
+
+    bag = tmp_path / "bags"
+    res = runner.invoke(app, ["run", "case01", "--runs", "2", "--bag", str(bag), "--storage", "sqlite3",
+                              "--distro", "humble", "-t", "state", "--json"])
+    assert res.exit_code == 0, res.output
+    for name in ("run_01", "run_02"):
+        info = bag_info(bag / name)
+        assert [t.topic for t in info.topics] == ["/state"]
+        assert list((bag / name).glob("*.db3"))
+    # an existing folder or a bad option fails before any run, with a clear message
+    res = runner.invoke(app, ["run", "case01", "--bag", str(bag / "run_01")])
+    assert res.exit_code == 2 and "exists already" in res.output and "Traceback" not in res.output
+    res = runner.invoke(app, ["run", "case01", "--bag", str(tmp_path / "new"), "-t", "nope"])
+    assert res.exit_code == 2 and "unknown topic" in res.output
+    assert not (tmp_path / "new").exists()

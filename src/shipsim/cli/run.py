@@ -49,6 +49,9 @@ def register(app: typer.Typer) -> None:
         ] = None,
         out: Annotated[Path | None, typer.Option("--out", help="write metrics.json, time series, figures here")] = None,
         bag: Annotated[Path | None, typer.Option("--bag", help="also write a rosbag2 bag of each run here")] = None,
+        storage: Annotated[str, typer.Option("--storage", help="bag storage: mcap or sqlite3")] = "mcap",
+        distro: Annotated[str, typer.Option("--distro", help="bag metadata: jazzy (v9) or humble (v8)")] = "jazzy",
+        topic: Annotated[list[str] | None, typer.Option("--topic", "-t", help="bag topic(s); default all")] = None,
         as_json: Annotated[bool, typer.Option("--json", help="print only the JSON result object")] = False,
     ) -> None:
         """Run SCENARIO in-process (fast-time) and print the monograph's metrics table."""
@@ -57,18 +60,18 @@ def register(app: typer.Typer) -> None:
 
         try:
             sc = load_scenario(scenario)
+            bag_dirs = _check_bag_options(bag, runs, storage, distro, topic)
             results = run_many(sc, runs=runs, seed=seed, progress=not as_json)
+            summary = _summary(results)
+            if out is not None:
+                _write_out(results, summary, out)
+            if bag_dirs:
+                from shipsim.record import write_bag
+
+                for res, target in zip(results, bag_dirs, strict=True):
+                    write_bag(res, target, topics=topic, storage=storage, distro=distro)
         except ShipsimError as exc:
             raise _fail(exc) from None
-        summary = _summary(results)
-        if out is not None:
-            _write_out(results, summary, out)
-        if bag is not None:
-            from shipsim.record import write_bag
-
-            for i, res in enumerate(results):
-                target = bag if len(results) == 1 else bag / f"run_{i + 1:02d}"
-                write_bag(res, target)
         if as_json:
             sys.stdout.write(json.dumps(summary) + "\n")
             return
@@ -88,6 +91,29 @@ def register(app: typer.Typer) -> None:
             sys.stdout.write(json.dumps({"cases": rows}) + "\n")
             return
         print_cases_table(rows, runs)
+
+
+def _check_bag_options(bag: Path | None, runs: int, storage: str, distro: str,
+                       topics: list[str] | None) -> list[Path]:
+    """The bag folder of each run, after checking the bag options (before any run starts)."""
+    if bag is None:
+        return []
+    from shipsim.errors import InputError
+    from shipsim.record import RUN_TOPICS
+    from shipsim.record.bag import Distro, Storage
+
+    if storage not in {s.value for s in Storage}:
+        raise InputError(f"--storage must be one of {[s.value for s in Storage]}, got {storage!r}")
+    if distro not in {d.value for d in Distro}:
+        raise InputError(f"--distro must be one of {[d.value for d in Distro]}, got {distro!r}")
+    unknown = [t for t in topics or [] if (t if t.startswith("/") else "/" + t) not in RUN_TOPICS]
+    if unknown:
+        raise InputError(f"--topic: unknown topic(s) {unknown}; allowed: {', '.join(RUN_TOPICS)}")
+    dirs = [bag] if runs == 1 else [bag / f"run_{i + 1:02d}" for i in range(runs)]
+    for d in dirs:
+        if d.exists():
+            raise InputError(f"--bag: {d} exists already; a bag is written into a new folder")
+    return dirs
 
 
 def _summary(results: list[Any]) -> dict[str, Any]:

@@ -271,7 +271,7 @@ class SimulatorNode(GraphNode):
 class GpsImuNode(GraphNode):
     """gps_imu_simul (E.3): ``state`` -> ``simulated_state`` (GPS/IMU noise from the scenario's seed)."""
 
-    ros_name = "gps_imu_simulator_node"
+    ros_name = "gps_imu_simul_node"  # the launch file's name (E.11); the class says gps_imu_simulator_node
     block_names = ("sensor",)
 
     def __init__(self, *a: Any, **kw: Any) -> None:

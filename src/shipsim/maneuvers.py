@@ -14,8 +14,9 @@ low-frequency state of :class:`shipsim.simulator.Simulator` through the compiled
 
 from __future__ import annotations
 
+import copy
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from typing import Literal
 
 import numba
@@ -51,6 +52,12 @@ class Track:
     """achieved propeller, rev/s"""
 
 
+def _figures(result: object) -> dict[str, object]:
+    """A result dataclass as a JSON-ready dict of its figures: every field but the ``track`` time series."""
+    return {f.name: copy.deepcopy(getattr(result, f.name)) for f in fields(result)  # type: ignore[arg-type]
+            if f.name != "track"}
+
+
 @dataclass(frozen=True)
 class TurningResult:
     vessel: str
@@ -71,9 +78,7 @@ class TurningResult:
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready figures (no time series)."""
-        d = asdict(self)
-        d.pop("track")
-        return d
+        return _figures(self)
 
 
 @dataclass(frozen=True)
@@ -111,8 +116,8 @@ class ZigzagResult:
         return self.overshoot_deg[1] if len(self.overshoot_deg) > 1 else math.nan
 
     def to_dict(self) -> dict[str, object]:
-        d = asdict(self)
-        d.pop("track")
+        """JSON-ready figures (no time series), with the first and second overshoots by name."""
+        d = _figures(self)
         d["first_overshoot_deg"] = self.first_overshoot_deg
         d["second_overshoot_deg"] = self.second_overshoot_deg
         return d
@@ -133,9 +138,8 @@ class StoppingResult:
     track: Track = field(repr=False)
 
     def to_dict(self) -> dict[str, object]:
-        d = asdict(self)
-        d.pop("track")
-        return d
+        """JSON-ready figures (no time series)."""
+        return _figures(self)
 
 
 def _approach(vessel: Vessel, speed: float | None) -> tuple[float, float]:

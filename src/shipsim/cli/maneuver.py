@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -81,6 +82,21 @@ def _plot(track: Any, title: str, path: Path, L: float, zigzag: bool = False) ->
     plt.close(fig)
 
 
+def _report(res: Any, kind: str, vessel: Any, title: str, as_json: bool, plot: Path | None,
+            rows: Callable[[], list[tuple[str, str]]], zigzag: bool = False) -> None:
+    """Print a manoeuvre's result: only the JSON object (and the plot if asked), or the table and the plot
+    (by default at out/KIND_VESSEL.png)."""
+    if as_json:
+        typer.echo(json.dumps(_clean(res.to_dict())))
+        if plot is not None:
+            _plot(res.track, title, plot, vessel.L_pp, zigzag=zigzag)
+        return
+    _table(title, rows())
+    path = plot or Path("out") / f"{kind}_{vessel.name}.png"
+    _plot(res.track, title, path, vessel.L_pp, zigzag=zigzag)
+    typer.echo(f"trajectory plot: {path}")
+
+
 def _speed(speed_kn: float | None) -> float | None:
     from shipsim.conventions import KNOT
 
@@ -111,14 +127,9 @@ def register(app: typer.Typer) -> None:
             res = turning_circle(v, rudder, environment=environment, speed=_speed(speed_kn))
         except ShipsimError as exc:
             raise _fail(exc) from None
-        d = _clean(res.to_dict())
-        if as_json:
-            typer.echo(json.dumps(d))
-            if plot is not None:
-                _plot(res.track, f"{v.name}: turning {rudder:+.0f} deg", plot, v.L_pp)
-            return
         side = "port" if rudder > 0 else "starboard"
-        _table(f"{v.name}: turning circle, {abs(rudder):.0f} deg to {side}, {res.approach_speed_m_s:.2f} m/s", [
+        title = f"{v.name}: turning circle, {abs(rudder):.0f} deg to {side}, {res.approach_speed_m_s:.2f} m/s"
+        _report(res, "turning", v, title, as_json, plot, lambda: [
             ("advance", f"{res.advance_m:.0f} m = {res.advance_L:.2f} L (IMO <= 4.5 L)"),
             ("transfer", f"{res.transfer_m:.0f} m = {res.transfer_L:.2f} L"),
             ("tactical diameter", f"{res.tactical_diameter_m:.0f} m = {res.tactical_diameter_L:.2f} L (IMO <= 5 L)"),
@@ -126,9 +137,6 @@ def register(app: typer.Typer) -> None:
             ("speed at end / approach", f"{res.final_speed_ratio:.2f}"),
             ("propeller", f"{res.propeller_rev_s:.3f} rev/s"),
         ])
-        path = plot or Path("out") / f"turning_{v.name}.png"
-        _plot(res.track, f"{v.name}: turning {rudder:+.0f} deg", path, v.L_pp)
-        typer.echo(f"trajectory plot: {path}")
 
     @group.command("zigzag")
     def zigzag_cmd(
@@ -155,13 +163,7 @@ def register(app: typer.Typer) -> None:
                          environment=environment, speed=_speed(speed_kn))
         except ShipsimError as exc:
             raise _fail(exc) from None
-        d = _clean(res.to_dict())
         title = f"{v.name}: zigzag {angle:.0f}/{res.heading_deg:.0f}, first to {first}"
-        if as_json:
-            typer.echo(json.dumps(d))
-            if plot is not None:
-                _plot(res.track, title, plot, v.L_pp, zigzag=True)
-            return
         if angle == 10.0 and res.heading_deg == 10.0:
             l1, l2 = zigzag_10_limits(res.L_over_V_s)
             limits = [f" (IMO <= {l1:.1f})", f" (IMO <= {l2:.1f})"]
@@ -172,10 +174,7 @@ def register(app: typer.Typer) -> None:
         rows = [("L/V", f"{res.L_over_V_s:.1f} s"), ("approach speed", f"{res.approach_speed_m_s:.2f} m/s")]
         for i, (os_, t) in enumerate(zip(res.overshoot_deg, res.overshoot_time_s, strict=True)):
             rows.append((f"overshoot {i + 1}", f"{os_:.1f} deg at {t:.0f} s{limits[i] if i < 2 else ''}"))
-        _table(title, rows)
-        path = plot or Path("out") / f"zigzag_{v.name}.png"
-        _plot(res.track, title, path, v.L_pp, zigzag=True)
-        typer.echo(f"trajectory plot: {path}")
+        _report(res, "zigzag", v, title, as_json, plot, lambda: rows, zigzag=True)
 
     @group.command("stopping")
     def stopping_cmd(
@@ -194,19 +193,10 @@ def register(app: typer.Typer) -> None:
             res = stopping(v, environment=environment, speed=_speed(speed_kn))
         except ShipsimError as exc:
             raise _fail(exc) from None
-        d = _clean(res.to_dict())
         title = f"{v.name}: stopping, full astern {res.astern_rev_s:.2f} rev/s"
-        if as_json:
-            typer.echo(json.dumps(d))
-            if plot is not None:
-                _plot(res.track, title, plot, v.L_pp)
-            return
-        _table(title, [
+        _report(res, "stopping", v, title, as_json, plot, lambda: [
             ("track reach", f"{res.track_reach_m:.0f} m = {res.track_reach_L:.2f} L (IMO <= 15 L)"),
             ("head reach", f"{res.head_reach_m:.0f} m = {res.head_reach_L:.2f} L"),
             ("lateral deviation", f"{res.lateral_deviation_m:.0f} m"),
             ("time to stop", f"{res.time_to_stop_s:.0f} s"),
         ])
-        path = plot or Path("out") / f"stopping_{v.name}.png"
-        _plot(res.track, title, path, v.L_pp)
-        typer.echo(f"trajectory plot: {path}")

@@ -354,27 +354,29 @@ class LiveRun:
     def result(self) -> RunResult:
         """What was computed so far, with metrics over those rows."""
         ts = self.timeseries()
-        k = self._k
-        if k:
-            last = self._hist[k - 1]
-            wl = self.scenario.waypoint_array()[-1]
-            ate = math.hypot(last[C["x"]] - wl[0], last[C["y"]] - wl[1])
-        else:
-            ate = math.nan
-        metrics = summarize(
-            ts["cte"].to_numpy(), ts["we"].to_numpy(), ate=ate, R_w_final=self.scenario.R_w_final,
-            beam=self.vessel.beam,
-            finish_time_s=float(self._hist[k - 1, 0]) if k else None,
-        )
-        finished = self._status is RunStatus.FINISHED
-        metrics["reached_final"] = finished
-        metrics["finish_time_s"] = float(self._hist[k - 1, 0]) if (finished and k) else None
-        metrics["success"] = bool(finished and metrics["cte_mean"] < 0.5 * self.vessel.beam)
-        metrics["along_track_error"] = metrics.pop("ate")
-        metrics["steps"] = k
-        metrics["sim_time_s"] = float(self._hist[k - 1, 0]) if k else 0.0
+        metrics = run_metrics(ts, self.scenario, self.vessel.beam, finished=self._status is RunStatus.FINISHED)
         return RunResult(scenario=self.scenario, seed=self.seed, status=self._status, metrics=metrics,
                          timeseries=ts, message=self._message)
+
+
+def run_metrics(ts: pd.DataFrame, scenario: Scenario, beam: float, finished: bool) -> dict[str, Any]:
+    """A run's metrics from its time series (columns :data:`TIMESERIES_COLUMNS`): mean/max |cte| and |we| (m),
+    the along-track error at the end (m), ``reached_final`` = the guidance finished (it shuts the run down, as
+    in the monograph), ``finish_time_s``, ``success`` (eq. 5.1-5.2), steps and simulated time.  The in-process
+    loop and the node graph both compute their metrics here."""
+    n = len(ts)
+    last_t = float(ts["time"].iat[-1]) if n else None
+    wl = scenario.waypoint_array()[-1]
+    ate = math.hypot(float(ts["x"].iat[-1]) - wl[0], float(ts["y"].iat[-1]) - wl[1]) if n else math.nan
+    metrics = summarize(ts["cte"].to_numpy(), ts["we"].to_numpy(), ate=ate, R_w_final=scenario.R_w_final,
+                        beam=beam, finish_time_s=last_t)
+    metrics["reached_final"] = finished
+    metrics["finish_time_s"] = last_t if (finished and n) else None
+    metrics["success"] = bool(finished and metrics["cte_mean"] < 0.5 * beam)
+    metrics["along_track_error"] = metrics.pop("ate")
+    metrics["steps"] = n
+    metrics["sim_time_s"] = last_t or 0.0
+    return metrics
 
 
 def run_scenario(
@@ -386,5 +388,5 @@ def run_scenario(
 
 __all__ = [
     "LiveRun", "RunBlocks", "RunResult", "RunStatus", "build_autopilot", "build_blocks", "closed_loop",
-    "component_seeds", "hull_points", "run_scenario",
+    "component_seeds", "hull_points", "run_metrics", "run_scenario",
 ]

@@ -310,9 +310,9 @@ def _wait_matched(node: Node, procs: list[NodeProcess], check_alive: Callable[[]
 
 def _result(sc: Scenario, seed: int, rec: Recorder, status: str, rows: int, wall_s: float, lockstep: bool) -> Any:
     """A RunResult from the recorded messages, its metrics computed as :class:`shipsim.run.LiveRun` does."""
-    from shipsim.metrics import METRIC_NOUT, MO_CTE, MO_WE, metric_step, summarize
+    from shipsim.metrics import METRIC_NOUT, MO_CTE, MO_WE, metric_step
     from shipsim.results import TIMESERIES_COLUMNS, RunResult, RunStatus
-    from shipsim.run import hull_points
+    from shipsim.run import hull_points, run_metrics
     from shipsim.vessel import load_vessel
 
     r = rec.rows
@@ -343,17 +343,8 @@ def _result(sc: Scenario, seed: int, rec: Recorder, status: str, rows: int, wall
         cols["cte"][i], cols["we"][i] = mout[MO_CTE], mout[MO_WE]
     ts = pd.DataFrame(cols)
     ts["waypoint"] = ts["waypoint"].astype(np.int64)
+    mets = run_metrics(ts, sc, vessel.beam, finished=status == "finished")
     last_t = float(cols["time"][n - 1]) if n else None
-    ate = math.hypot(cols["x"][n - 1] - wps[-1, 0], cols["y"][n - 1] - wps[-1, 1]) if n else math.nan
-    mets = summarize(ts["cte"].to_numpy(), ts["we"].to_numpy(), ate=ate, R_w_final=sc.R_w_final, beam=vessel.beam,
-                     finish_time_s=last_t)
-    fin = status == "finished"
-    mets["reached_final"] = fin
-    mets["finish_time_s"] = last_t if (fin and n) else None
-    mets["success"] = bool(fin and mets["cte_mean"] < 0.5 * vessel.beam)
-    mets["along_track_error"] = mets.pop("ate")
-    mets["steps"] = n
-    mets["sim_time_s"] = last_t or 0.0
     sim_time = last_t or 0.0
     extra = {"wall_s": wall_s, "steps": n, "realtime_factor": sim_time / wall_s if wall_s > 0 else math.nan,
              "mode": "lockstep" if lockstep else "paced"}

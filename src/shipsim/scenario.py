@@ -113,6 +113,12 @@ class Scenario(_Model):
             raise ValueError(f"R_w_final ({self.R_w_final} m) must be <= R_w ({self.R_w} m) (monograph eq. 5.4)")
         return self
 
+    @property
+    def max_rows(self) -> int:
+        """Rows of a run that reaches its time limit: steps t = 0, dt, ..., time_limit_s (the one place this is
+        computed; the in-process loop and the node graph both stop there)."""
+        return math.floor(self.time_limit_s / self.dt + 1e-9) + 1
+
     def waypoint_array(self) -> list[tuple[float, float, float]]:
         """Waypoints with the start point as waypoint 0: [(x, y, speed)], speed of waypoint 0 = initial u."""
         rows = [(self.initial.x, self.initial.y, self.initial.u)]

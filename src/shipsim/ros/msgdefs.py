@@ -191,8 +191,7 @@ def interfaces_dir() -> Path:
     """
     env = os.environ.get("SHIPSIM_ROS_INTERFACES")
     candidates = [Path(env)] if env else []
-    candidates.append(Path(__file__).resolve().parents[3] / "ros2" / PACKAGE)
-    candidates.append(Path(__file__).resolve().parent / "interfaces" / PACKAGE)
+    candidates.append(Path(__file__).resolve().parents[1] / "interfaces" / PACKAGE)
     for c in candidates:
         if (c / "msg").is_dir():
             return c

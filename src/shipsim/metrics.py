@@ -3,13 +3,13 @@ error, width error, along-track error at the end, their mean/max, and the succes
 
 Per-step kernel (``@numba.njit(cache=True)``, stateless)::
 
-    metric_step(waypoints, hull, x, y, theta, waypoint_index, out) -> int
+    metric_step(waypoints, hull, x, y, theta, waypoint_index) -> MetricSample
 
 * ``waypoints`` float64[n, 3] (x, y, speed), start point as row 0; ``hull`` float64[m, 2] hull points in the
   body frame (forward m, port m), e.g. ``vessel.hull_outline(n)``; ``x, y, theta`` the ship (m, rad);
   ``waypoint_index`` the guidance's current waypoint index (after this step's update).
-* ``out`` float64[METRIC_NOUT=4]: [cte (m), width error (m), end index of the leg measured against,
-  distance to the final waypoint (m)].  Returns the end index of the leg used.
+* Returns :class:`MetricSample`: cte (m), width error (m), the end index of the leg measured against, and the
+  distance to the final waypoint (m).
 
 Leg rule (the inside/after areas of figure 25): with current index k > 1, while the ship has not yet passed
 the line through waypoint k-1 orthogonal to the previous leg ((p - w_k-1) . (w_k-1 - w_k-2) < 0, it switched
@@ -33,15 +33,36 @@ Width error: the signed distance to the line of the hull point farthest from it 
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
 
-from shipsim.gnc._base import check_waypoints
+from shipsim.waypoints import check_waypoints
 
-MO_CTE, MO_WE, MO_LEG, MO_ATE = range(4)
-METRIC_NOUT = 4
+
+class MetricSample(NamedTuple):
+    """The path errors of one sample."""
+
+    cte: float
+    """Cross-track error, m (monograph sign: positive on the line's north side)."""
+    we: float
+    """Width error, m (signed distance of the hull point farthest from the line)."""
+    leg: int
+    """End index of the leg measured against (row of the waypoint table)."""
+    distance_to_final: float
+    """Distance to the final waypoint, m (the along-track error of eq. 5.1 when taken at the end)."""
+
+
+class MetricParams(NamedTuple):
+    """What the closed loop's metric step needs besides the ship's pose."""
+
+    waypoints: np.ndarray
+    """float64[n, 3], start point first."""
+    hull: np.ndarray
+    """float64[m, 2] hull points, body frame (forward, port), m."""
+    bound: float
+    """Distance from the final waypoint beyond which a run is stopped as out of bounds, m."""
 
 
 def centreline_points(L_pp: float) -> np.ndarray:
@@ -71,8 +92,7 @@ def signed_cross_track(x: float, y: float, x0: float, y0: float, x1: float, y1: 
 @numba.njit(cache=True)
 def metric_step(
     waypoints: np.ndarray, hull: np.ndarray, x: float, y: float, theta: float, waypoint_index: float,
-    out: np.ndarray,
-) -> int:
+) -> MetricSample:
     """Cross-track and width error for one sample; see the module docstring for the layout and rules."""
     k = int(waypoint_index)
     n = waypoints.shape[0]
@@ -110,11 +130,7 @@ def metric_step(
         if abs(d) > best:
             best = abs(d)
             we = d
-    out[MO_CTE] = cte
-    out[MO_WE] = we
-    out[MO_LEG] = float(k)
-    out[MO_ATE] = math.sqrt((x - waypoints[n - 1, 0]) ** 2 + (y - waypoints[n - 1, 1]) ** 2)
-    return k
+    return MetricSample(cte, we, k, math.sqrt((x - waypoints[n - 1, 0]) ** 2 + (y - waypoints[n - 1, 1]) ** 2))
 
 
 @numba.njit(cache=True)
@@ -123,11 +139,10 @@ def track_errors(
     waypoint_indices: np.ndarray, cte: np.ndarray, we: np.ndarray,
 ) -> None:
     """:func:`metric_step` over a whole track, writing ``cte`` and ``we`` (float64[n_samples] each)."""
-    out = np.zeros(METRIC_NOUT)
     for i in range(xs.shape[0]):
-        metric_step(waypoints, hull, xs[i], ys[i], thetas[i], waypoint_indices[i], out)
-        cte[i] = out[MO_CTE]
-        we[i] = out[MO_WE]
+        sample = metric_step(waypoints, hull, xs[i], ys[i], thetas[i], waypoint_indices[i])
+        cte[i] = sample.cte
+        we[i] = sample.we
 
 
 class PathErrorMeter:
@@ -140,7 +155,6 @@ class PathErrorMeter:
         if h.ndim != 2 or h.shape[1] != 2 or h.shape[0] < 1:
             raise ValueError(f"hull: expected float64[m, 2] body points (forward, port), got shape {h.shape}")
         self.hull = h
-        self.out_array = np.zeros(METRIC_NOUT)
         self.reset()
 
     def reset(self) -> None:
@@ -154,15 +168,14 @@ class PathErrorMeter:
 
     def step(self, x: float, y: float, theta: float, waypoint_index: float) -> tuple[float, float]:
         """Signed cross-track and width error (m) of this sample."""
-        metric_step(self.waypoints, self.hull, float(x), float(y), float(theta), float(waypoint_index),
-                    self.out_array)
-        cte, we = float(self.out_array[MO_CTE]), float(self.out_array[MO_WE])
+        sample = metric_step(self.waypoints, self.hull, float(x), float(y), float(theta), float(waypoint_index))
+        cte, we = float(sample.cte), float(sample.we)
         self.n += 1
         self._sum_cte += abs(cte)
         self._sum_we += abs(we)
         self.cte_max = max(self.cte_max, abs(cte))
         self.we_max = max(self.we_max, abs(we))
-        self.ate = float(self.out_array[MO_ATE])
+        self.ate = float(sample.distance_to_final)
         return cte, we
 
     @property

@@ -1,44 +1,26 @@
-"""Run results: status, metrics, time series, and writing them (JSON, Parquet, CSV, PNG)."""
+"""Run results: status, metrics, time series, and writing them (JSON, Parquet, CSV, PNG).
+
+The status vocabulary is :class:`shipsim.status.RunStatus` (re-exported here).
+"""
 
 from __future__ import annotations
 
 import json
 import math
 from dataclasses import dataclass, field
-from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
 from shipsim.scenario import Scenario
+from shipsim.signals import COLUMNS
+from shipsim.status import RunStatus
 
 
-class RunStatus(StrEnum):
-    """How a run ended (or that it is still going)."""
-
-    RUNNING = "running"
-    FINISHED = "finished"
-    """Reached the final waypoint (inside R_w_final)."""
-    TIME_LIMIT = "time_limit"
-    """Hit the scenario's time limit before reaching the final waypoint."""
-    DIVERGED = "diverged"
-    """The integration produced NaN or non-physical speeds; the states before it are kept."""
-    OUT_OF_BOUNDS = "out_of_bounds"
-    """The ship left the sane area around the path (far beyond every waypoint)."""
-    STOPPED = "stopped"
-    """Ended by the user (``end``, Ctrl-C, DELETE)."""
-
-
-TIMESERIES_COLUMNS: tuple[str, ...] = (
-    "time",
-    "x", "y", "theta", "u", "v", "r",
-    "x_s", "y_s", "theta_s", "u_s", "v_s", "r_s",
-    "x_f", "y_f", "theta_f", "u_f", "v_f", "r_f",
-    "theta_d", "u_d", "thrust_cmd", "rudder_cmd", "propeller_cmd", "rudder", "propeller",
-    "cte", "we", "waypoint",
-)
-"""Columns of :attr:`RunResult.timeseries` (true = reported simulator state; ``_s`` sensed; ``_f`` filtered)."""
+TIMESERIES_COLUMNS: tuple[str, ...] = COLUMNS
+"""Columns of :attr:`RunResult.timeseries`: :data:`shipsim.signals.COLUMNS` (true = reported simulator state;
+``_s`` sensed; ``_f`` filtered)."""
 
 JSON_KEYS = ("cte_mean", "cte_max", "we_mean", "we_max", "reached_final", "finish_time_s", "status", "seed")
 

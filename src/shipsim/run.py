@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
@@ -33,26 +33,18 @@ import pandas as pd
 
 from shipsim.environment import Environment, load_environment
 from shipsim.errors import ConfigError
-from shipsim.gnc.autopilot import AP_DELTA, AP_N, AP_NCMD, AP_TAU, Autopilot, autopilot_step
+from shipsim.gnc.autopilot import Autopilot, AutopilotParams, AutopilotState, autopilot_step
 from shipsim.gnc.control import SurgeController, ThrustAllocation, YawController
-from shipsim.gnc.guidance import GO_IDX, GO_THETA_D, GO_U_D, GUIDANCE_NOUT, LosGuidance
+from shipsim.gnc.guidance import LosGuidance
 from shipsim.gnc.navigation import GpsImuSensor, StateFilter
-from shipsim.metrics import METRIC_NOUT, MO_ATE, MO_CTE, MO_WE, metric_step, summarize
-from shipsim.results import TIMESERIES_COLUMNS, RunResult, RunStatus
+from shipsim.metrics import MetricParams, along_track_error, metric_step, summarize
+from shipsim.results import RunResult
 from shipsim.scenario import Scenario
-from shipsim.simulator import SimStatus, Simulator, advance, observe
-from shipsim.state import ShipState
+from shipsim.signals import COLUMNS, INTEGER_COLUMNS, nan_rows
+from shipsim.simulator import PlantParams, Simulator, advance, observe
+from shipsim.state import MOTION, NMOTION, ShipState
+from shipsim.status import CODES, RunStatus
 from shipsim.vessel import Vessel, load_vessel
-
-NCOL = len(TIMESERIES_COLUMNS)
-C = {name: i for i, name in enumerate(TIMESERIES_COLUMNS)}
-
-# loop return codes
-LOOP_RUNNING = 0
-LOOP_FINISHED = 1
-LOOP_DIVERGED_NAN = 2
-LOOP_DIVERGED_BOUNDS = 3
-LOOP_OUT_OF_BOUNDS = 4
 
 HULL_POINTS = 60
 """Points of the hull outline used by the width error (the hull point farthest from the line)."""
@@ -153,82 +145,98 @@ def build_blocks(scenario: Scenario, seed: int | None = None) -> RunBlocks:
                      hull=hull_points(vessel))
 
 
+class LoopSimulator(NamedTuple):
+    """The simulator as the closed loop takes it: its parameter records, its live LF state record, the step."""
+
+    plant: PlantParams
+    state: np.void
+    """The :data:`~shipsim.state.STATE_DTYPE` record advanced in place."""
+    dt: float
+    """Step, s."""
+
+
+class LoopAutopilot(NamedTuple):
+    """The autopilot as the closed loop takes it: its blocks' parameter and state records."""
+
+    params: AutopilotParams
+    state: AutopilotState
+
+
 @numba.njit(cache=True)
 def closed_loop(
-    k0: int, n: int, dt: float, hist: np.ndarray, st: np.ndarray,
-    vp: np.ndarray, ep: np.ndarray, waves: np.ndarray, noise: np.ndarray,
-    sp: np.ndarray, ss: np.ndarray, fp: np.ndarray, fs: np.ndarray,
-    gp: np.ndarray, gs: np.ndarray, wps: np.ndarray,
-    yp: np.ndarray, ys: np.ndarray, up: np.ndarray, us: np.ndarray, alp: np.ndarray, als: np.ndarray,
-    hull: np.ndarray, bound: float, n_total: int,
+    k0: int, n: int, n_total: int, hist: np.ndarray, sim: LoopSimulator, autopilot: LoopAutopilot,
+    noise: np.ndarray, metrics: MetricParams,
 ) -> tuple[int, int]:
-    """Steps ``k0 .. k0+n-1`` of the closed loop (see the module docstring), writing rows of ``hist``.
+    """Steps ``k0 .. k0+n-1`` of the closed loop (see the module docstring), writing rows of ``hist`` (records
+    of :data:`shipsim.signals.ROW_DTYPE`).
 
-    ``st`` is the simulator's LF state (advanced in place); ``noise[i]`` the standard-normal draws of step
-    ``k0 + i``; the other arrays are the blocks' params and states.  Row ``n_total - 1`` (the time limit) is the
-    last: the state is not advanced past it.  Returns (rows written so far, code).
+    ``sim.state`` is advanced in place; ``noise[i]`` holds the sensor's standard-normal draws of step ``k0 + i``.
+    Row ``n_total - 1`` (the time limit) is the last: the state is not advanced past it.  Returns (rows written
+    so far, status code: ``CODES.running``, ``finished``, ``out_of_bounds`` or ``diverged``).
     """
-    true6 = np.empty(6)
-    sensed6 = np.empty(6)
-    filt6 = np.empty(6)
-    gout = np.empty(GUIDANCE_NOUT)
-    mout = np.empty(METRIC_NOUT)
-    cmd = np.empty(AP_NCMD)
+    m = MOTION
+    true6 = np.empty(NMOTION)
+    sensed6 = np.empty(NMOTION)
+    filt6 = np.empty(NMOTION)
+    vp = sim.plant.vessel
+    ep = sim.plant.environment
+    ship = sim.state
+    dt = sim.dt
     for i in range(n):
         k = k0 + i
         t = k * dt
-        observe(st, t, vp, ep, waves, true6)
-        finished = autopilot_step(sp, ss, fp, fs, gp, gs, wps, yp, ys, up, us, alp, als, true6, noise[i],
-                                  sensed6, filt6, gout, cmd)
-        metric_step(wps, hull, true6[0], true6[1], true6[2], gout[GO_IDX], mout)
-        delta = cmd[AP_DELTA]
-        ncmd = cmd[AP_N]
-        tau = cmd[AP_TAU]
+        observe(ship, t, vp, ep, true6)
+        c = autopilot_step(autopilot.params, autopilot.state, true6, noise[i], sensed6, filt6)
+        g = c.guidance
+        e = metric_step(metrics.waypoints, metrics.hull, true6[m.x], true6[m.y], true6[m.theta],
+                        float(g.waypoint_index))
         row = hist[k]
-        row[0] = t
-        for j in range(6):
-            row[1 + j] = true6[j]
-            row[7 + j] = sensed6[j]
-            row[13 + j] = filt6[j]
-        row[19] = gout[GO_THETA_D]
-        row[20] = gout[GO_U_D]
-        row[21] = tau
-        row[22] = delta
-        row[23] = ncmd
-        row[24] = st[6]
-        row[25] = st[7]
-        row[26] = mout[MO_CTE]
-        row[27] = mout[MO_WE]
-        row[28] = gout[GO_IDX]
-        if finished != 0:
-            return k + 1, LOOP_FINISHED
-        if mout[MO_ATE] > bound:
-            return k + 1, LOOP_OUT_OF_BOUNDS
+        row.time = t
+        row.x = true6[m.x]
+        row.y = true6[m.y]
+        row.theta = true6[m.theta]
+        row.u = true6[m.u]
+        row.v = true6[m.v]
+        row.r = true6[m.r]
+        row.x_s = sensed6[m.x]
+        row.y_s = sensed6[m.y]
+        row.theta_s = sensed6[m.theta]
+        row.u_s = sensed6[m.u]
+        row.v_s = sensed6[m.v]
+        row.r_s = sensed6[m.r]
+        row.x_f = filt6[m.x]
+        row.y_f = filt6[m.y]
+        row.theta_f = filt6[m.theta]
+        row.u_f = filt6[m.u]
+        row.v_f = filt6[m.v]
+        row.r_f = filt6[m.r]
+        row.theta_d = g.theta_d
+        row.u_d = g.u_d
+        row.thrust_cmd = c.thrust
+        row.rudder_cmd = c.rudder
+        row.propeller_cmd = c.propeller
+        row.rudder = ship.rudder
+        row.propeller = ship.propeller
+        row.cte = e.cte
+        row.we = e.we
+        row.waypoint = g.waypoint_index
+        if g.finished:
+            return k + 1, CODES.finished
+        if e.distance_to_final > metrics.bound:
+            return k + 1, CODES.out_of_bounds
         if k + 1 >= n_total:
-            return k + 1, LOOP_RUNNING
-        code = advance(st, t, dt, delta, ncmd, vp, ep, waves)
-        if code == 1:
-            return k + 1, LOOP_DIVERGED_NAN
-        if code != 0:
-            return k + 1, LOOP_DIVERGED_BOUNDS
-    return k0 + n, LOOP_RUNNING
+            return k + 1, CODES.running
+        code = advance(ship, dt, c.rudder, c.propeller, vp, ep)
+        if code != CODES.running:
+            return k + 1, code
+    return k0 + n, CODES.running
 
 
-assert [C[c] for c in ("time", "x", "x_s", "x_f", "theta_d", "u_d", "thrust_cmd", "rudder_cmd", "propeller_cmd",
-                       "rudder", "propeller", "cte", "we", "waypoint")] == [
-    0, 1, 7, 13, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28], "closed_loop writes columns by these positions"
-
-_CODE_STATUS = {
-    LOOP_FINISHED: RunStatus.FINISHED,
-    LOOP_DIVERGED_NAN: RunStatus.DIVERGED,
-    LOOP_DIVERGED_BOUNDS: RunStatus.DIVERGED,
-    LOOP_OUT_OF_BOUNDS: RunStatus.OUT_OF_BOUNDS,
-}
-_CODE_MESSAGE = {
-    LOOP_FINISHED: "reached the final waypoint",
-    LOOP_DIVERGED_NAN: "the integration produced NaN or infinity; states up to the step before are kept",
-    LOOP_DIVERGED_BOUNDS: "a speed or the yaw rate left the physical bounds; states up to the step before are kept",
-    LOOP_OUT_OF_BOUNDS: "the ship strayed too far from the path",
+_END_MESSAGE = {
+    RunStatus.FINISHED: "reached the final waypoint",
+    RunStatus.DIVERGED: "the integration produced NaN or infinity, or a speed or the yaw rate left the physical "
+                        "bounds; states up to the step before are kept",
+    RunStatus.OUT_OF_BOUNDS: "the ship strayed too far from the path",
 }
 
 
@@ -255,12 +263,13 @@ class LiveRun:
         self.simulator = self.blocks.simulator
         self.autopilot = self.blocks.autopilot
         self.hull = self.blocks.hull
-        self.n_max = math.floor(scenario.time_limit_s / scenario.dt + 1e-9) + 1
-        self._hist = np.full((self.n_max, NCOL), np.nan)
+        self.n_max = scenario.max_rows
+        self._hist = nan_rows(self.n_max)
         self._k = 0
         self._status = RunStatus.RUNNING
         self._message = ""
-        self._bound = out_of_bounds_radius(scenario.waypoint_array())
+        self._metrics = MetricParams(waypoints=self.autopilot.guidance.waypoints, hull=self.hull,
+                                     bound=out_of_bounds_radius(scenario.waypoint_array()))
 
     @property
     def status(self) -> RunStatus:
@@ -289,24 +298,21 @@ class LiveRun:
         m = min(int(n_steps), self.n_max - self._k)
         if m <= 0:
             return self.done
-        noise = self.autopilot.sensor.rng.standard_normal((m, 6))
-        vp, ep, waves = self.simulator.kernel_args()
-        k, code = closed_loop(  # type: ignore[call-arg]
-            self._k, m, self.scenario.dt, self._hist, self.simulator.lf_array, vp, ep, waves, noise,
-            *self.autopilot.kernel_args(), self.hull, self._bound, self.n_max,  # type: ignore[arg-type]
-        )
+        noise = self.autopilot.sensor.rng.standard_normal((m, NMOTION))
+        sim = LoopSimulator(self.simulator.params, self.simulator.lf_record, self.scenario.dt)
+        ap = LoopAutopilot(self.autopilot.kernel_params(), self.autopilot.kernel_state())
+        k, code = closed_loop(self._k, m, self.n_max, self._hist, sim, ap, noise, self._metrics)
         advanced = int(k) - self._k  # state advances once per row, except after the row that ends the run
         self._k = int(k)
-        if code != LOOP_RUNNING:
-            self._end(_CODE_STATUS[code], _CODE_MESSAGE[code])
+        status = RunStatus.from_code(code)
+        if status is not RunStatus.RUNNING:
+            self._end(status, _END_MESSAGE[status])
         elif self._k >= self.n_max:
             self._end(RunStatus.TIME_LIMIT, f"time limit {self.scenario.time_limit_s:g} s reached")
-        sim_status = SimStatus.OK
-        if code == LOOP_DIVERGED_NAN:
-            sim_status = SimStatus.DIVERGED_NAN
-        elif code == LOOP_DIVERGED_BOUNDS:
-            sim_status = SimStatus.DIVERGED_BOUNDS
-        self.simulator.advanced_externally(advanced - 1 if self.done else advanced, sim_status)
+        self.simulator.advanced_externally(
+            advanced - 1 if self.done else advanced,
+            RunStatus.DIVERGED if status is RunStatus.DIVERGED else RunStatus.RUNNING,
+        )
         return self.done
 
     def run(self, progress: Callable[[float], None] | None = None, chunk_s: float = 60.0) -> RunResult:
@@ -337,19 +343,17 @@ class LiveRun:
                                    "cte": 0.0}
         else:
             row = self._hist[self._k - 1]
-            out = {name: float(row[C[name]]) for name in ("time", "x", "y", "theta", "u", "v", "r", "rudder",
-                                                            "propeller", "cte", "we", "theta_d", "u_d",
-                                                            "rudder_cmd", "propeller_cmd")}
-            out["waypoint"] = int(row[C["waypoint"]])
+            out = {name: float(row[name]) for name in ("time", "x", "y", "theta", "u", "v", "r", "rudder",
+                                                       "propeller", "cte", "we", "theta_d", "u_d",
+                                                       "rudder_cmd", "propeller_cmd")}
+            out["waypoint"] = int(row["waypoint"])
         out["status"] = self._status.value
         out["step"] = self._k
         return out
 
     def timeseries(self) -> pd.DataFrame:
-        """The rows computed so far as a DataFrame (columns :data:`TIMESERIES_COLUMNS`)."""
-        df = pd.DataFrame(self._hist[: self._k].copy(), columns=list(TIMESERIES_COLUMNS))
-        df["waypoint"] = df["waypoint"].astype(np.int64)
-        return df
+        """The rows computed so far as a DataFrame (columns :data:`shipsim.signals.COLUMNS`)."""
+        return timeseries_frame(self._hist[: self._k])
 
     def result(self) -> RunResult:
         """What was computed so far, with metrics over those rows."""
@@ -359,15 +363,24 @@ class LiveRun:
                          timeseries=ts, message=self._message)
 
 
+def timeseries_frame(rows: np.ndarray) -> pd.DataFrame:
+    """A time series DataFrame (columns :data:`shipsim.signals.COLUMNS`, integer columns as int64) from history
+    rows (records of :data:`shipsim.signals.ROW_DTYPE`); the rows are copied."""
+    df = pd.DataFrame(np.array(rows, copy=True), columns=list(COLUMNS))
+    for col in INTEGER_COLUMNS:
+        df[col] = df[col].astype(np.int64)
+    return df
+
+
 def run_metrics(ts: pd.DataFrame, scenario: Scenario, beam: float, finished: bool) -> dict[str, Any]:
-    """A run's metrics from its time series (columns :data:`TIMESERIES_COLUMNS`): mean/max |cte| and |we| (m),
+    """A run's metrics from its time series (columns :data:`shipsim.signals.COLUMNS`): mean/max |cte| and |we| (m),
     the along-track error at the end (m), ``reached_final`` = the guidance finished (it shuts the run down, as
     in the monograph), ``finish_time_s``, ``success`` (eq. 5.1-5.2), steps and simulated time.  The in-process
     loop and the node graph both compute their metrics here."""
     n = len(ts)
     last_t = float(ts["time"].iat[-1]) if n else None
-    wl = scenario.waypoint_array()[-1]
-    ate = math.hypot(float(ts["x"].iat[-1]) - wl[0], float(ts["y"].iat[-1]) - wl[1]) if n else math.nan
+    ate = along_track_error(float(ts["x"].iat[-1]), float(ts["y"].iat[-1]), scenario.waypoint_array()) if n else (
+        math.nan)
     metrics = summarize(ts["cte"].to_numpy(), ts["we"].to_numpy(), ate=ate, R_w_final=scenario.R_w_final,
                         beam=beam, finish_time_s=last_t)
     metrics["reached_final"] = finished
@@ -387,6 +400,7 @@ def run_scenario(
 
 
 __all__ = [
-    "LiveRun", "RunBlocks", "RunResult", "RunStatus", "build_autopilot", "build_blocks", "closed_loop",
-    "component_seeds", "hull_points", "run_metrics", "run_scenario",
+    "LiveRun", "LoopAutopilot", "LoopSimulator", "RunBlocks", "RunResult", "RunStatus", "build_autopilot",
+    "build_blocks", "closed_loop", "component_seeds", "hull_points", "run_metrics", "run_scenario",
+    "timeseries_frame",
 ]

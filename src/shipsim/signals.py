@@ -73,6 +73,13 @@ INTEGER_COLUMNS: tuple[str, ...] = ("waypoint",)
 ROW_DTYPE = np.dtype([(s.name, np.float64) for s in SIGNALS])
 """One row of the compiled loop's history: a record with one float64 field per signal."""
 
+def nan_rows(n: int) -> np.ndarray:
+    """``n`` rows of :data:`ROW_DTYPE`, every field NaN (a history before the loop fills it)."""
+    rows = np.empty(n, ROW_DTYPE)
+    rows.view(np.float64)[:] = np.nan
+    return rows
+
+
 LEG_LENGTH_FIELD = "distance_waypoints"
 """The Control message's field that is not a signal: the length (m) of the leg of the row's waypoint."""
 
@@ -95,5 +102,5 @@ def topic_columns(topic: str) -> dict[str, str]:
 TOPICS: tuple[str, ...] = tuple(dict.fromkeys(t for s in SIGNALS for t, _ in s.carried))
 """The per-step topics of the node graph that carry signals, in the order of the table."""
 
-__all__ = ["COLUMNS", "INTEGER_COLUMNS", "LEG_LENGTH_FIELD", "ROW_DTYPE", "SIGNALS", "TOPICS", "Signal", "signal",
+__all__ = ["COLUMNS", "INTEGER_COLUMNS", "LEG_LENGTH_FIELD", "ROW_DTYPE", "SIGNALS", "TOPICS", "Signal", "nan_rows", "signal",
            "topic_columns"]

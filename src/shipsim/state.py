@@ -1,4 +1,4 @@
-"""The ship state at the interface: names, the packed array layout used by the compiled kernels, units.
+"""The ship state at the interface: names, the record the compiled kernels use, units.
 
 All quantities are in the interface frame of :mod:`shipsim.conventions`.
 """
@@ -6,21 +6,40 @@ All quantities are in the interface frame of :mod:`shipsim.conventions`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
-# Index of each quantity in a packed state vector (float64[NSTATE]).
-X = 0  #: east position, m
-Y = 1  #: north position, m
-THETA = 2  #: yaw from east counterclockwise, rad
-U = 3  #: surge velocity, m/s
-V = 4  #: sway velocity, positive to port, m/s
-R = 5  #: yaw rate, positive counterclockwise, rad/s
-RUDDER = 6  #: achieved rudder angle, rad (positive turns to port)
-PROPELLER = 7  #: achieved propeller rotation, rev/s
-NSTATE = 8
+STATE_FIELDS: tuple[str, ...] = ("x", "y", "theta", "u", "v", "r", "rudder", "propeller")
+"""The simulator's manoeuvring (low-frequency) state: x, y (m), theta (rad), u, v (m/s), r (rad/s), achieved
+rudder (rad, positive turns to port) and propeller (rev/s)."""
 
-STATE_NAMES = ("x", "y", "theta", "u", "v", "r", "rudder", "propeller")
+STATE_DTYPE = np.dtype([(name, np.float64) for name in STATE_FIELDS])
+"""The compiled kernels' record of a ship state (one float64 field per :data:`STATE_FIELDS` name)."""
+
+MOTION_FIELDS: tuple[str, ...] = ("x", "y", "theta", "u", "v", "r")
+"""The six motion values a sensor reports and a filter filters, in the order of a motion vector."""
+
+
+class MotionIndex(NamedTuple):
+    """Position of each value in a motion vector float64[6] (``vec[MOTION.theta]``), from :data:`MOTION_FIELDS`."""
+
+    x: int
+    y: int
+    theta: int
+    u: int
+    v: int
+    r: int
+
+
+MOTION = MotionIndex(*range(len(MOTION_FIELDS)))
+"""The positions of x, y, theta, u, v, r in a motion vector (numba reads them as constants)."""
+assert MotionIndex._fields == MOTION_FIELDS
+NMOTION = len(MOTION_FIELDS)
+"""Length of a motion vector."""
+
+MOTION_DTYPE = np.dtype([(name, np.float64) for name in MOTION_FIELDS])
+"""A motion vector as a record (what :meth:`shipsim.simulator.Simulator.run` returns per step)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,19 +65,18 @@ class ShipState:
     propeller: float = 0.0
     """Achieved propeller rotation, rev/s."""
 
-    def as_array(self) -> np.ndarray:
-        """Packed float64[NSTATE] vector in the layout of the index constants (time excluded)."""
-        return np.array(
-            [self.x, self.y, self.theta, self.u, self.v, self.r, self.rudder, self.propeller], dtype=np.float64
-        )
+    def to_record(self) -> np.ndarray:
+        """This state as a one-element array of :data:`STATE_DTYPE` (time excluded); ``[0]`` is the record."""
+        rec = np.zeros(1, STATE_DTYPE)
+        for name in STATE_FIELDS:
+            rec[name] = getattr(self, name)
+        return rec
 
     @classmethod
-    def from_array(cls, a: np.ndarray, time: float = 0.0) -> ShipState:
-        """Build from a packed vector (see :data:`STATE_NAMES`)."""
-        return cls(
-            x=float(a[X]), y=float(a[Y]), theta=float(a[THETA]), u=float(a[U]), v=float(a[V]),
-            r=float(a[R]), time=float(time), rudder=float(a[RUDDER]), propeller=float(a[PROPELLER]),
-        )
+    def from_record(cls, rec: np.void | np.ndarray, time: float = 0.0) -> ShipState:
+        """Build from a :data:`STATE_DTYPE` record (or a one-element array of them)."""
+        r = rec[0] if isinstance(rec, np.ndarray) else rec
+        return cls(time=float(time), **{name: float(r[name]) for name in STATE_FIELDS})
 
     @property
     def speed(self) -> float:

@@ -25,23 +25,47 @@
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
 
 from shipsim.conventions import G
 from shipsim.environment.config import Waves
-from shipsim.vessel.fastmath import sincos
+from shipsim.numerics import sincos
 
-# columns of the wave component table
-W_OMEGA = 0
-W_K = 1
-W_AMP = 2
-W_PHASE = 3
-NW = 4
-"""Columns of a component; columns NW.. hold the hull transfer tables (see :func:`hull_tables`)."""
 N_TABLE = 129
 """Points of the hull transfer tables over cos(chi) in [-1, 1]."""
+
+
+class WaveComponents(NamedTuple):
+    """The harmonic components of a sea, one entry per component (float64[N] each)."""
+
+    omega: np.ndarray
+    """Frequency, rad/s."""
+    k: np.ndarray
+    """Wave number (deep water), rad/m."""
+    amplitude: np.ndarray
+    """Amplitude, m."""
+    phase: np.ndarray
+    """Phase, rad."""
+
+
+class WaveField(NamedTuple):
+    """The components with their hull transfer tables for one ship length: what :func:`wf_motion` takes."""
+
+    omega: np.ndarray
+    """Frequency, rad/s, float64[N]."""
+    k: np.ndarray
+    """Wave number, rad/m, float64[N]."""
+    amplitude: np.ndarray
+    """Amplitude, m, float64[N]."""
+    phase: np.ndarray
+    """Phase, rad, float64[N]."""
+    sinc: np.ndarray
+    """sinc(b) on the cos(chi) grid, float64[N, N_TABLE] (N_TABLE columns: tabulated; 0 columns: exact)."""
+    ag: np.ndarray
+    """a G(b) on the cos(chi) grid, rad/m, float64[N, N_TABLE] (or [N, 0])."""
 
 
 def jonswap(omega: np.ndarray, hs: float, tp: float, gamma: float = 3.3) -> np.ndarray:
@@ -56,13 +80,14 @@ def jonswap(omega: np.ndarray, hs: float, tp: float, gamma: float = 3.3) -> np.n
     return np.where(w > 0.0, s, 0.0)
 
 
-def wave_components(waves: Waves, seed: int) -> np.ndarray:
-    """The harmonic components (N, 4): omega rad/s, k rad/m (deep water), amplitude m, phase rad.
+def wave_components(waves: Waves, seed: int) -> WaveComponents:
+    """The harmonic components: omega rad/s, k rad/m (deep water), amplitude m, phase rad.
 
-    Empty (0, 4) when H_s is zero.  Deterministic in ``seed`` (numpy Generator).
+    Empty (N = 0) when H_s is zero.  Deterministic in ``seed`` (numpy Generator).
     """
     if waves.height <= 0.0:
-        return np.zeros((0, NW))
+        empty = np.zeros(0)
+        return WaveComponents(empty, empty.copy(), empty.copy(), empty.copy())
     rng = np.random.default_rng(seed)
     n = waves.components
     wp = 2.0 * math.pi / waves.period
@@ -73,12 +98,7 @@ def wave_components(waves: Waves, seed: int) -> np.ndarray:
     phase = rng.uniform(0.0, 2.0 * math.pi, n)
     amp = np.sqrt(2.0 * jonswap(omega, waves.height, waves.period, waves.gamma) * dw)
     amp *= waves.height / (4.0 * math.sqrt(0.5 * float(np.sum(amp**2))))
-    table = np.empty((n, NW))
-    table[:, W_OMEGA] = omega
-    table[:, W_K] = omega**2 / G
-    table[:, W_AMP] = amp
-    table[:, W_PHASE] = phase
-    return table
+    return WaveComponents(omega=omega, k=omega**2 / G, amplitude=amp, phase=phase)
 
 
 def _hull_factors(k: np.ndarray, c: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray]:
@@ -92,31 +112,33 @@ def _hull_factors(k: np.ndarray, c: np.ndarray, length: float) -> tuple[np.ndarr
     return sinc, a * g3
 
 
-def hull_tables(components: np.ndarray, length: float) -> np.ndarray:
-    """The component table extended with the hull transfer tables for a ship of length L (m).
+def wave_field(components: WaveComponents, length: float, *, tabulated: bool = True) -> WaveField:
+    """The components with the hull transfer tables for a ship of length L (m).
 
-    Columns NW .. NW+N_TABLE-1: sinc(b) and NW+N_TABLE .. NW+2 N_TABLE-1: a G(b) (rad/m), on the grid
-    cos(chi) = -1 + 2 j / (N_TABLE - 1); :func:`wf_motion` interpolates them linearly (error below 3e-4 of
-    the component amplitude at the spectral peak), which saves a sine, a cosine and two divisions per component
-    per step.
+    ``sinc`` and ``ag`` hold sinc(b) and a G(b) (rad/m) on the grid cos(chi) = -1 + 2 j / (N_TABLE - 1);
+    :func:`wf_motion` interpolates them linearly (error below 3e-4 of the component amplitude at the spectral
+    peak), which saves a sine, a cosine and two divisions per component per step.  ``tabulated=False`` gives
+    empty tables, and :func:`wf_motion` then evaluates the exact forms.
     """
-    n = components.shape[0]
-    out = np.zeros((n, NW + 2 * N_TABLE))
-    out[:, :NW] = components[:, :NW]
-    c = np.linspace(-1.0, 1.0, N_TABLE)
-    for i in range(n):
-        sinc, ag = _hull_factors(np.full(N_TABLE, components[i, W_K]), c, length)
-        out[i, NW:NW + N_TABLE] = sinc
-        out[i, NW + N_TABLE:] = ag
-    return out
+    n = components.omega.shape[0]
+    m = N_TABLE if tabulated else 0
+    sinc_t = np.zeros((n, m))
+    ag_t = np.zeros((n, m))
+    if tabulated:
+        c = np.linspace(-1.0, 1.0, N_TABLE)
+        for i in range(n):
+            sinc_t[i], ag_t[i] = _hull_factors(np.full(N_TABLE, components.k[i]), c, length)
+    return WaveField(omega=np.ascontiguousarray(components.omega), k=np.ascontiguousarray(components.k),
+                     amplitude=np.ascontiguousarray(components.amplitude),
+                     phase=np.ascontiguousarray(components.phase), sinc=sinc_t, ag=ag_t)
 
 
-def drift_sum(components: np.ndarray, draft: float) -> float:
+def drift_sum(components: WaveComponents, draft: float) -> float:
     """S = sum_k A_k^2 (1 - exp(-2 k_k d)), m^2: the mean-drift weight of a sea on a hull of draft d (m)."""
-    if components.shape[0] == 0:
+    if components.omega.shape[0] == 0:
         return 0.0
-    a = components[:, W_AMP]
-    k = components[:, W_K]
+    a = components.amplitude
+    k = components.k
     return float(np.sum(a * a * (1.0 - np.exp(-2.0 * k * draft))))
 
 
@@ -133,7 +155,7 @@ def drift_loads(c: float, s: float, s_drift: float, rho: float, length: float, b
 @numba.njit(cache=True, fastmath={"contract", "reassoc"})
 def wf_motion(
     x: float, y: float, theta: float, xdot: float, ydot: float, t: float, mu: float, length: float,
-    waves: np.ndarray,
+    waves: WaveField,
 ) -> tuple[float, float, float, float, float, float]:
     """First-order WF motion of a ship at LF pose (x, y, theta) moving at (xdot, ydot) over ground, time t.
 
@@ -148,27 +170,31 @@ def wf_motion(
     sm, cm = sincos(mu)
     s_w = x * cm + y * sm
     v_w = xdot * cm + ydot * sm
-    tabulated = waves.shape[1] >= NW + 2 * N_TABLE
+    tabulated = waves.sinc.shape[1] == N_TABLE
     fj = (cchi + 1.0) * 0.5 * (N_TABLE - 1)
     j = min(max(int(fj), 0), N_TABLE - 2)
     fr = fj - j
-    j0 = NW + j
-    j1 = NW + N_TABLE + j
     # sums over the components of A sinc(b) sin(p), A sinc(b) w_e cos(p), A a G(b) cos(p), A a G(b) w_e sin(p)
     s_sin = 0.0
     s_cos_we = 0.0
     y_cos = 0.0
     y_sin_we = 0.0
-    n = waves.shape[0]
+    omega = waves.omega
+    wk = waves.k
+    wamp = waves.amplitude
+    wphase = waves.phase
+    n = omega.shape[0]
     if tabulated:  # the hot path: its own loop, without branches, so that it vectorises
+        sinc_t = waves.sinc
+        ag_t = waves.ag
         for i in range(n):
-            w = waves[i, W_OMEGA]
-            k = waves[i, W_K]
-            amp = waves[i, W_AMP]
-            p = k * s_w - w * t + waves[i, W_PHASE]
+            w = omega[i]
+            k = wk[i]
+            amp = wamp[i]
+            p = k * s_w - w * t + wphase[i]
             we = w - k * v_w
-            sinc = waves[i, j0] + fr * (waves[i, j0 + 1] - waves[i, j0])
-            ag = waves[i, j1] + fr * (waves[i, j1 + 1] - waves[i, j1])
+            sinc = sinc_t[i, j] + fr * (sinc_t[i, j + 1] - sinc_t[i, j])
+            ag = ag_t[i, j] + fr * (ag_t[i, j + 1] - ag_t[i, j])
             spp, cpp = sincos(p)
             h = amp * sinc
             hy = amp * ag
@@ -178,10 +204,10 @@ def wf_motion(
             y_sin_we += hy * we * spp
     else:
         for i in range(n):
-            w = waves[i, W_OMEGA]
-            k = waves[i, W_K]
-            amp = waves[i, W_AMP]
-            p = k * s_w - w * t + waves[i, W_PHASE]
+            w = omega[i]
+            k = wk[i]
+            amp = wamp[i]
+            p = k * s_w - w * t + wphase[i]
             we = w - k * v_w
             a = k * cchi
             b = 0.5 * a * length
@@ -204,6 +230,6 @@ def wf_motion(
     sy = -schi * s_sin
     vx = cchi * s_cos_we
     vy = schi * s_cos_we
-    sp = -schi * y_cos
-    vpsi = -schi * y_sin_we
-    return sx, sy, sp, vx, vy, vpsi
+    s_yaw = -schi * y_cos
+    v_yaw = -schi * y_sin_we
+    return sx, sy, s_yaw, vx, vy, v_yaw

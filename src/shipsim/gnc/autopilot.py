@@ -3,16 +3,16 @@ the six blocks and calls it (so the node graph, the tests and a fast loop run th
 
 Kernel (``@numba.njit(cache=True)``)::
 
-    autopilot_step(sp, ss, fp, fs, gp, gs, waypoints, yp, ys, up, us, ap, as_,
-                   true6, z6, sensed6, filt6, gout, cmd) -> int
+    autopilot_step(p, s, true6, z6, sensed6, filt6) -> Commands
 
-* ``sp, ss`` sensor params/state; ``fp, fs`` filter; ``gp, gs`` guidance (+ ``waypoints`` float64[n, 3]);
-  ``yp, ys`` yaw; ``up, us`` surge; ``ap, as_`` allocation (each block's ``params_array``/``state_array``).
-* ``true6`` float64[6] the true (reported) state x, y, theta, u, v, r; ``z6`` float64[6] standard-normal draws.
-* Outputs written in place: ``sensed6``, ``filt6`` (float64[6]), ``gout`` (float64[GUIDANCE_NOUT], see
-  :mod:`shipsim.gnc.guidance`), ``cmd`` float64[AP_NCMD=3] = [rudder delta (rad), propeller n (rev/s),
-  thrust tau (N)].
-* Returns the guidance status: 1 when the ship has finished, else 0.
+* ``p``: :class:`AutopilotParams`, the six blocks' parameter records (sensor, filter, guidance with its
+  waypoint table, yaw, surge, allocation); ``s``: :class:`AutopilotState`, the four state records (filter,
+  guidance, yaw, surge).
+* ``true6`` float64[6] the true (reported) motion, ``z6`` float64[6] standard-normal draws (both in the order of
+  :data:`shipsim.state.MOTION`).
+* Outputs written in place: ``sensed6``, ``filt6`` (float64[6]).
+* Returns :class:`Commands`: rudder (rad), propeller (rev/s), thrust (N) and the guidance's output
+  (``guidance.finished`` once the ship has finished).
 
 Order: sensor -> filter -> guidance -> yaw -> surge -> allocation (module :mod:`shipsim.gnc`).  Guidance, the
 controllers and the allocation all see the filtered state, as in the monograph's graph (figure 26).
@@ -26,60 +26,86 @@ import numba
 import numpy as np
 
 from shipsim.gnc.control import (
+    AllocationKernelParams,
     AllocationParams,
     SurgeController,
+    SurgeKernelParams,
     SurgeParams,
     ThrustAllocation,
     YawController,
+    YawKernelParams,
     YawParams,
     allocation_step,
     surge_step,
     yaw_step,
 )
 from shipsim.gnc.guidance import (
-    GO_IDX,
-    GO_LEG_ANGLE,
-    GO_LEG_LENGTH,
-    GO_THETA_D,
-    GO_U_D,
+    GuidanceKernelParams,
     GuidanceOutput,
     GuidanceParams,
     LosGuidance,
     guidance_step,
 )
 from shipsim.gnc.navigation import (
-    NCHAN,
+    FilterKernelParams,
     FilterParams,
     GpsImuSensor,
+    SensorKernelParams,
     SensorParams,
     StateFilter,
     filter_step,
     sensor_step,
 )
+from shipsim.state import MOTION, NMOTION
 
-AP_DELTA, AP_N, AP_TAU = range(3)
-AP_NCMD = 3
+
+class AutopilotParams(NamedTuple):
+    """The six blocks' parameter records, what :func:`autopilot_step` takes as ``p``."""
+
+    sensor: SensorKernelParams
+    filter: FilterKernelParams
+    guidance: GuidanceKernelParams
+    yaw: YawKernelParams
+    surge: SurgeKernelParams
+    allocation: AllocationKernelParams
+
+
+class AutopilotState(NamedTuple):
+    """The stateful blocks' records (views into the blocks' ``state_array``), what :func:`autopilot_step`
+    updates as ``s``."""
+
+    filter: np.void
+    guidance: np.void
+    yaw: np.void
+    surge: np.void
+
+
+class Commands(NamedTuple):
+    """One autopilot step's commands and the guidance output they came from."""
+
+    rudder: float
+    """Rudder command, rad (positive turns to port)."""
+    propeller: float
+    """Propeller command, rev/s."""
+    thrust: float
+    """Thrust demanded by the surge controller, N."""
+    guidance: GuidanceOutput
+    """Setpoints and waypoint-manager flags."""
 
 
 @numba.njit(cache=True)
-def autopilot_step(
-    sp: np.ndarray, ss: np.ndarray, fp: np.ndarray, fs: np.ndarray, gp: np.ndarray, gs: np.ndarray,
-    waypoints: np.ndarray, yp: np.ndarray, ys: np.ndarray, up: np.ndarray, us: np.ndarray,
-    ap: np.ndarray, as_: np.ndarray, true6: np.ndarray, z6: np.ndarray,
-    sensed6: np.ndarray, filt6: np.ndarray, gout: np.ndarray, cmd: np.ndarray,
-) -> int:
+def autopilot_step(p: AutopilotParams, s: AutopilotState, true6: np.ndarray, z6: np.ndarray,
+                   sensed6: np.ndarray, filt6: np.ndarray) -> Commands:
     """One autopilot step; see the module docstring."""
-    sensor_step(sp, ss, true6, z6, sensed6)
-    filter_step(fp, fs, sensed6, filt6)
-    status = guidance_step(gp, gs, waypoints, filt6[0], filt6[1], filt6[2], filt6[3], filt6[4], gout)
-    delta = yaw_step(yp, ys, filt6[2], filt6[5], gout[GO_THETA_D])
-    tau = surge_step(up, us, filt6[3], filt6[4], filt6[2], gout[GO_U_D], gout[GO_IDX], gout[GO_LEG_LENGTH],
-                     gout[GO_LEG_ANGLE])
-    n = allocation_step(ap, as_, tau, filt6[3])
-    cmd[AP_DELTA] = delta
-    cmd[AP_N] = n
-    cmd[AP_TAU] = tau
-    return status
+    m = MOTION
+    sensor_step(p.sensor, true6, z6, sensed6)
+    filter_step(p.filter, s.filter, sensed6, filt6)
+    g = guidance_step(p.guidance, s.guidance, filt6[m.x], filt6[m.y], filt6[m.theta], filt6[m.u], filt6[m.v])
+    delta = yaw_step(p.yaw, s.yaw, filt6[m.theta], filt6[m.r], g.theta_d)
+    tau = surge_step(p.surge, s.surge, filt6[m.u], filt6[m.v], filt6[m.theta], g.u_d, float(g.waypoint_index),
+                     g.leg_length, g.leg_angle)
+    n = allocation_step(p.allocation, tau, filt6[m.u])
+    return Commands(delta, n, tau, g)
 
 
 class AutopilotOutput(NamedTuple):
@@ -113,10 +139,9 @@ class Autopilot:
         self.yaw = yaw if yaw is not None else YawController()
         self.surge = surge if surge is not None else SurgeController()
         self.allocation = allocation if allocation is not None else ThrustAllocation()
-        self._sensed = np.zeros(NCHAN)
-        self._filt = np.zeros(NCHAN)
-        self._cmd = np.zeros(AP_NCMD)
-        self._z = np.zeros(NCHAN)
+        self._sensed = np.zeros(NMOTION)
+        self._filt = np.zeros(NMOTION)
+        self._z = np.zeros(NMOTION)
 
     @classmethod
     def from_settings(
@@ -143,14 +168,15 @@ class Autopilot:
             allocation=ThrustAllocation(AllocationParams.from_vessel(vessel)),
         )
 
-    def kernel_args(self) -> tuple[np.ndarray, ...]:
-        """(sp, ss, fp, fs, gp, gs, waypoints, yp, ys, up, us, ap, as_) for :func:`autopilot_step`."""
-        return (
-            self.sensor.params_array, self.sensor.state_array, self.filter.params_array, self.filter.state_array,
-            self.guidance.params_array, self.guidance.state_array, self.guidance.waypoints,
-            self.yaw.params_array, self.yaw.state_array, self.surge.params_array, self.surge.state_array,
-            self.allocation.params_array, self.allocation.state_array,
-        )
+    def kernel_params(self) -> AutopilotParams:
+        """The blocks' parameter records for :func:`autopilot_step`."""
+        return AutopilotParams(self.sensor.kernel_params, self.filter.kernel_params, self.guidance.kernel_params,
+                               self.yaw.kernel_params, self.surge.kernel_params, self.allocation.kernel_params)
+
+    def kernel_state(self) -> AutopilotState:
+        """The blocks' state records (views: the kernel updates the blocks' own state)."""
+        return AutopilotState(self.filter.state_array[0], self.guidance.state_array[0], self.yaw.state_array[0],
+                              self.surge.state_array[0])
 
     def reset(self, seed: int | None = None) -> None:
         """Reset every block (the sensor's stream from ``seed`` if given)."""
@@ -164,13 +190,11 @@ class Autopilot:
     def step(self, true6: np.ndarray) -> AutopilotOutput:
         """Commands for the true state (x, y, theta, u, v, r); draws ``standard_normal(6)`` from the sensor's rng."""
         t = np.ascontiguousarray(true6, dtype=np.float64)
-        if t.shape != (NCHAN,) or not np.all(np.isfinite(t)):
+        if t.shape != (NMOTION,) or not np.all(np.isfinite(t)):
             raise ValueError(f"true6: expected 6 finite values (x, y, theta, u, v, r), got {t!r}")
-        self._z[:] = self.sensor.rng.standard_normal(NCHAN)
-        args = (*self.kernel_args(), t, self._z, self._sensed, self._filt, self.guidance.out_array, self._cmd)
-        autopilot_step(*args)  # type: ignore[call-arg]
-        g = GuidanceOutput.from_array(self.guidance.out_array)
+        self._z[:] = self.sensor.rng.standard_normal(NMOTION)
+        c = autopilot_step(self.kernel_params(), self.kernel_state(), t, self._z, self._sensed, self._filt)
         return AutopilotOutput(
-            rudder=float(self._cmd[AP_DELTA]), propeller=float(self._cmd[AP_N]), thrust=float(self._cmd[AP_TAU]),
-            sensed=self._sensed.copy(), filtered=self._filt.copy(), guidance=g,
+            rudder=float(c.rudder), propeller=float(c.propeller), thrust=float(c.thrust),
+            sensed=self._sensed.copy(), filtered=self._filt.copy(), guidance=c.guidance,
         )

@@ -2,23 +2,24 @@
 allocation (eq. 2.51-2.54) of the monograph.  Each is a small block (``reset``/``step``, no I/O) whose math
 is one numba kernel; the fast closed loop calls the kernels directly with the blocks' arrays.
 
-Kernels (all ``@numba.njit(cache=True)``, inputs floats, arrays float64[:]):
+Kernels (all ``@numba.njit(cache=True)``; ``p`` a named record of the block's parameters, ``s`` a record of its
+state, inputs floats):
 
-``yaw_step(params, state, theta, r, theta_d) -> float``
+``yaw_step(p, s, theta, r, theta_d) -> float``
     Rudder command delta, rad (positive turns the ship to port, i.e. counterclockwise).
     ``theta`` filtered yaw (rad, from east CCW), ``r`` filtered yaw rate (rad/s), ``theta_d`` desired yaw (rad).
-    params float64[YAW_NPARAMS=8], state float64[YAW_NSTATE=4].
+    ``p``: :class:`YawKernelParams`; ``s``: a :data:`YAW_STATE_DTYPE` record.
 
-``surge_step(params, state, u, v, theta, u_d, leg_index, leg_length, leg_angle) -> float``
+``surge_step(p, s, u, v, theta, u_d, leg_index, leg_length, leg_angle) -> float``
     Thrust command tau_1, N.  ``u``, ``v`` filtered surge/sway (m/s, v positive to port), ``theta`` filtered
     yaw (rad), ``u_d`` desired surge (m/s, the next waypoint's), ``leg_index`` the guidance's current waypoint
-    index (a float; a change starts a new leg and latches u, theta, v), ``leg_length`` the leg's length (m),
+    index (a change starts a new leg and latches u, theta, v), ``leg_length`` the leg's length (m),
     ``leg_angle`` the leg's direction zeta (rad, from east CCW).
-    params float64[SURGE_NPARAMS=8], state float64[SURGE_NSTATE=10].
+    ``p``: :class:`SurgeKernelParams`; ``s``: a :data:`SURGE_STATE_DTYPE` record.
 
-``allocation_step(params, state, tau, u) -> float``
+``allocation_step(p, tau, u) -> float``
     Propeller command n, rev/s, from thrust ``tau`` (N) and filtered surge ``u`` (m/s), saturated.
-    params float64[ALLOC_NPARAMS=4], state float64[ALLOC_NSTATE=1] (unused, kept for a uniform contract).
+    ``p``: :class:`AllocationKernelParams`; stateless.
 
 Units: SI inside (kg, N, m/s, rad).  The monograph writes masses in t and forces in kN; the derived
 coefficients are the same numbers (kN / t = N / kg = m/s^2), and :attr:`AllocationParams.coefficients_kN`
@@ -28,23 +29,44 @@ gives c1, c2, c3 in the monograph's kN form.
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numba
 import numpy as np
 from pydantic import Field
 
 from shipsim.conventions import wrap_pi
-from shipsim.gnc._base import GncParams, check_finite
+from shipsim.gnc._base import check_finite
+from shipsim.models import StrictModel
 
 # ---------------------------------------------------------------------------------------------- yaw PID
-YAW_KP, YAW_KD, YAW_KI, YAW_C, YAW_MAX, YAW_DT, YAW_DMODE, YAW_IALWAYS = range(8)
-YAW_NPARAMS = 8
-YS_INIT, YS_E_PREV, YS_INTEGRAL, YS_THD_PREV = range(4)
-YAW_NSTATE = 4
+YAW_STATE_DTYPE = np.dtype([
+    ("initialised", np.bool_),
+    ("e_prev", np.float64),  # previous error, rad
+    ("integral", np.float64),  # sum of error * dt, rad s
+    ("theta_d_prev", np.float64),  # previous desired yaw, rad
+])
+"""The yaw PID's state record."""
 
 
-class YawParams(GncParams):
+class YawKernelParams(NamedTuple):
+    """What :func:`yaw_step` takes (see :class:`YawParams`)."""
+
+    Kp: float
+    Kd: float
+    Ki: float
+    integration_threshold: float
+    """C of eq. 2.33, rad."""
+    max_rudder: float
+    """Saturation SM * rudder_limit, rad."""
+    dt: float
+    """s."""
+    yaw_rate_derivative: bool
+    """True: the derivative is r - d theta_d/dt (appendix E.8); False: (e_k - e_k-1)/dt."""
+    integrate_always: bool
+
+
+class YawParams(StrictModel):
     """Yaw PID of eq. 2.31 with the anti-windup of eq. 2.33; defaults are the monograph's final tuning."""
 
     Kp: float = Field(default=1.6, ge=0.0, description="proportional gain, - (rad rudder per rad error)")
@@ -79,39 +101,35 @@ class YawParams(GncParams):
         kw.update(overrides)
         return cls(**kw)  # type: ignore[arg-type]
 
-    def to_array(self) -> np.ndarray:
-        """The kernel's params vector float64[YAW_NPARAMS]."""
-        p = np.zeros(YAW_NPARAMS)
-        p[YAW_KP], p[YAW_KD], p[YAW_KI] = self.Kp, self.Kd, self.Ki
-        p[YAW_C], p[YAW_MAX], p[YAW_DT] = self.integration_threshold, self.max_rudder, self.dt
-        p[YAW_DMODE] = 0.0 if self.derivative == "error_difference" else 1.0
-        p[YAW_IALWAYS] = 1.0 if self.integrate_always else 0.0
-        return p
+    def kernel_params(self) -> YawKernelParams:
+        """The kernel's record."""
+        return YawKernelParams(self.Kp, self.Kd, self.Ki, self.integration_threshold, self.max_rudder, self.dt,
+                               self.derivative == "yaw_rate", self.integrate_always)
 
 
 @numba.njit(cache=True)
-def yaw_step(params: np.ndarray, state: np.ndarray, theta: float, r: float, theta_d: float) -> float:
+def yaw_step(p: YawKernelParams, s: np.void, theta: float, r: float, theta_d: float) -> float:
     """One step of the yaw PID; returns the saturated rudder command, rad (positive turns to port)."""
     e = wrap_pi(theta - theta_d)  # eq. 2.34 (for theta, theta_d in [0, 2 pi) it is exactly this wrap)
-    if state[YS_INIT] == 0.0:
-        state[YS_INIT] = 1.0
-        state[YS_E_PREV] = e
-        state[YS_THD_PREV] = theta_d
-    dt = params[YAW_DT]
-    if params[YAW_DMODE] == 0.0:
-        edot = wrap_pi(e - state[YS_E_PREV]) / dt
+    if not s.initialised:
+        s.initialised = True
+        s.e_prev = e
+        s.theta_d_prev = theta_d
+    dt = p.dt
+    if p.yaw_rate_derivative:
+        edot = r - wrap_pi(theta_d - s.theta_d_prev) / dt
     else:
-        edot = r - wrap_pi(theta_d - state[YS_THD_PREV]) / dt
-    enabled = abs(e) <= params[YAW_C]
-    integral = state[YS_INTEGRAL]  # sum over i < k (eq. 2.31)
-    delta = -params[YAW_KP] * e - params[YAW_KD] * edot
+        edot = wrap_pi(e - s.e_prev) / dt
+    enabled = abs(e) <= p.integration_threshold
+    integral = s.integral  # sum over i < k (eq. 2.31)
+    delta = -p.Kp * e - p.Kd * edot
     if enabled:
-        delta -= params[YAW_KI] * integral
-    if enabled or params[YAW_IALWAYS] != 0.0:
-        state[YS_INTEGRAL] = integral + e * dt
-    state[YS_E_PREV] = e
-    state[YS_THD_PREV] = theta_d
-    lim = params[YAW_MAX]
+        delta -= p.Ki * integral
+    if enabled or p.integrate_always:
+        s.integral = integral + e * dt
+    s.e_prev = e
+    s.theta_d_prev = theta_d
+    lim = p.max_rudder
     if delta > lim:
         delta = lim
     elif delta < -lim:
@@ -124,32 +142,56 @@ class YawController:
 
     def __init__(self, params: YawParams | None = None) -> None:
         self.params = params if params is not None else YawParams()
-        self.params_array = self.params.to_array()
-        self.state_array = np.zeros(YAW_NSTATE)
+        self.kernel_params = self.params.kernel_params()
+        self.state_array = np.zeros(1, YAW_STATE_DTYPE)
+        """The block's state: one :data:`YAW_STATE_DTYPE` record."""
 
     def reset(self) -> None:
         """Clear the integrator and the previous error (the next step has zero derivative)."""
-        self.state_array[:] = 0.0
+        self.state_array[:] = np.zeros(1, YAW_STATE_DTYPE)
 
     def step(self, theta: float, r: float, theta_d: float) -> float:
         """Rudder command (rad) from filtered yaw (rad), yaw rate (rad/s) and desired yaw (rad)."""
         check_finite("YawController.step", theta, r, theta_d)
-        return float(yaw_step(self.params_array, self.state_array, float(theta), float(r), float(theta_d)))
+        return float(yaw_step(self.kernel_params, self.state_array[0], float(theta), float(r), float(theta_d)))
 
     @property
     def integral(self) -> float:
         """The integrator, sum of error * dt, rad s."""
-        return float(self.state_array[YS_INTEGRAL])
+        return float(self.state_array["integral"][0])
 
 
 # ---------------------------------------------------------------------------------------- surge sliding mode
-SU_MASS, SU_XUDOT, SU_XUU, SU_PHI, SU_F, SU_CCORR, SU_COSFLOOR, SU_CORR = range(8)
-SURGE_NPARAMS = 8
-SS_LEG, SS_U0, SS_THETA0, SS_V0, SS_TCORR, SS_TEST, SS_TLIN, SS_TEXP, SS_THETA_SS, SS_K = range(10)
-SURGE_NSTATE = 10
+SURGE_STATE_DTYPE = np.dtype([
+    ("leg", np.float64),  # the waypoint index of the current leg (-1: none yet)
+    ("u0", np.float64),  # surge at the leg's start, m/s
+    ("theta0", np.float64),  # yaw at the leg's start, rad
+    ("v0", np.float64),  # sway at the leg's start, m/s
+    ("t_corr", np.float64),  # t_estCorr of eq. 2.44, s
+    ("t_est", np.float64),  # t_est of eq. 2.40, s
+    ("t_lin", np.float64),  # t_estLin of eq. 2.41, s
+    ("t_exp", np.float64),  # t_estExp of eq. 2.42-2.43, s
+    ("theta_ss", np.float64),  # theta_ss of eq. 2.49, rad
+    ("k", np.float64),  # the gain k = eta + F of the last step, m/s^2
+])
+"""The sliding-mode surge controller's state record."""
 
 
-class SurgeParams(GncParams):
+class SurgeKernelParams(NamedTuple):
+    """What :func:`surge_step` takes (see :class:`SurgeParams`; kg, N/(m/s)^2, m/s, m/s^2)."""
+
+    mass: float
+    X_udot: float
+    X_uu: float
+    phi: float
+    F: float
+    C_corr: float
+    cos_floor: float
+    correct_time: bool
+    """True: the leg time is corrected by eq. 2.44."""
+
+
+class SurgeParams(StrictModel):
     """Sliding-mode surge controller of eq. 2.35-2.50; defaults are the monograph's (F from appendix E.5)."""
 
     mass: float = Field(default=40415.0e3, gt=0.0, description="ship mass m, kg")
@@ -191,13 +233,10 @@ class SurgeParams(GncParams):
         kw.update(overrides)
         return cls(**kw)  # type: ignore[arg-type]
 
-    def to_array(self) -> np.ndarray:
-        """The kernel's params vector float64[SURGE_NPARAMS]."""
-        p = np.zeros(SURGE_NPARAMS)
-        p[SU_MASS], p[SU_XUDOT], p[SU_XUU] = self.mass, self.X_udot, self.X_uu
-        p[SU_PHI], p[SU_F], p[SU_CCORR], p[SU_COSFLOOR] = self.phi, self.F, self.C_corr, self.cos_floor
-        p[SU_CORR] = 0.0 if self.time_correction == "eq_2_44" else 1.0
-        return p
+    def kernel_params(self) -> SurgeKernelParams:
+        """The kernel's record."""
+        return SurgeKernelParams(self.mass, self.X_udot, self.X_uu, self.phi, self.F, self.C_corr, self.cos_floor,
+                                 self.time_correction == "eq_2_44")
 
 
 @numba.njit(cache=True)
@@ -209,13 +248,14 @@ def _distance_exp(t: float, x0: float, delta: float, F: float) -> float:
 
 @numba.njit(cache=True)
 def surge_time_estimate(
-    phi: float, F: float, C_corr: float, cos_floor: float, correction: float,
+    phi: float, F: float, C_corr: float, cos_floor: float, correct: bool,
     d: float, x0: float, xd: float, theta0: float, v0: float, zeta: float,
 ) -> tuple[float, float, float, float, float]:
     """Estimated leg time, eq. 2.40-2.49.  Returns (t_estCorr, t_est, t_estLin, t_estExp, theta_ss).
 
     ``d`` leg length (m), ``x0``/``theta0``/``v0`` surge (m/s), yaw (rad), sway (m/s) when the leg started,
-    ``xd`` the leg's desired surge (m/s), ``zeta`` the leg direction (rad).  A time that cannot be estimated
+    ``xd`` the leg's desired surge (m/s), ``zeta`` the leg direction (rad); ``correct``: apply eq. 2.44's
+    correction (else t_estCorr = t_est).  A time that cannot be estimated
     (mean speed <= 0) is +inf, which makes eta = 0 in the control law.
     """
     inf = math.inf
@@ -256,7 +296,7 @@ def surge_time_estimate(
     hyp = math.sqrt(vss * vss + uss * uss)
     beta_ss = math.asin(vss / hyp) if hyp > 0.0 else 0.0
     theta_ss = zeta - beta_ss
-    if correction == 0.0:
+    if correct:
         theta_dif = wrap_pi(theta0 - theta_ss)
         c = abs(math.cos(theta_ss))
         if c < cos_floor:
@@ -269,36 +309,35 @@ def surge_time_estimate(
 
 @numba.njit(cache=True)
 def surge_step(
-    params: np.ndarray, state: np.ndarray, u: float, v: float, theta: float, u_d: float,
+    p: SurgeKernelParams, s: np.void, u: float, v: float, theta: float, u_d: float,
     leg_index: float, leg_length: float, leg_angle: float,
 ) -> float:
     """One step of the sliding-mode surge law (eq. 2.50); returns the thrust command tau_1, N."""
-    if state[SS_LEG] != leg_index:  # a new leg: latch u, theta, v and estimate the leg time once
-        state[SS_LEG] = leg_index
-        state[SS_U0] = u
-        state[SS_THETA0] = theta
-        state[SS_V0] = v
+    if s.leg != leg_index:  # a new leg: latch u, theta, v and estimate the leg time once
+        s.leg = leg_index
+        s.u0 = u
+        s.theta0 = theta
+        s.v0 = v
         t_corr, t_est, t_lin, t_exp, theta_ss = surge_time_estimate(
-            params[SU_PHI], params[SU_F], params[SU_CCORR], params[SU_COSFLOOR], params[SU_CORR],
-            leg_length, u, u_d, theta, v, leg_angle,
+            p.phi, p.F, p.C_corr, p.cos_floor, p.correct_time, leg_length, u, u_d, theta, v, leg_angle,
         )
-        state[SS_TCORR] = t_corr
-        state[SS_TEST] = t_est
-        state[SS_TLIN] = t_lin
-        state[SS_TEXP] = t_exp
-        state[SS_THETA_SS] = theta_ss
-    m_tot = params[SU_MASS] - params[SU_XUDOT]
-    s = u - u_d  # eq. 2.35
-    t = state[SS_TCORR]
-    eta = abs(state[SS_U0] - u_d) / t if (t > 0.0 and t < math.inf) else 0.0  # eta = s(0) / t_estCorr
-    k = eta + params[SU_F]  # eq. 2.38
-    state[SS_K] = k
-    sat = s / params[SU_PHI]
+        s.t_corr = t_corr
+        s.t_est = t_est
+        s.t_lin = t_lin
+        s.t_exp = t_exp
+        s.theta_ss = theta_ss
+    m_tot = p.mass - p.X_udot
+    sliding = u - u_d  # eq. 2.35
+    t = s.t_corr
+    eta = abs(s.u0 - u_d) / t if (t > 0.0 and t < math.inf) else 0.0  # eta = s(0) / t_estCorr
+    k = eta + p.F  # eq. 2.38
+    s.k = k
+    sat = sliding / p.phi
     if sat > 1.0:
         sat = 1.0
     elif sat < -1.0:
         sat = -1.0
-    f_hat = params[SU_XUU] / m_tot * u * abs(u)  # eq. 2.39
+    f_hat = p.X_uu / m_tot * u * abs(u)  # eq. 2.39
     accel = -f_hat - k * sat  # eq. 2.37
     return accel * m_tot  # eq. 2.36
 
@@ -312,14 +351,15 @@ class SurgeController:
 
     def __init__(self, params: SurgeParams | None = None) -> None:
         self.params = params if params is not None else SurgeParams()
-        self.params_array = self.params.to_array()
-        self.state_array = np.zeros(SURGE_NSTATE)
+        self.kernel_params = self.params.kernel_params()
+        self.state_array = np.zeros(1, SURGE_STATE_DTYPE)
+        """The block's state: one :data:`SURGE_STATE_DTYPE` record."""
         self.reset()
 
     def reset(self) -> None:
         """Forget the current leg (the next step starts one)."""
-        self.state_array[:] = 0.0
-        self.state_array[SS_LEG] = -1.0
+        self.state_array[:] = np.zeros(1, SURGE_STATE_DTYPE)
+        self.state_array["leg"] = -1.0
 
     def step(
         self, u: float, v: float, theta: float, u_d: float, leg_index: float, leg_length: float, leg_angle: float
@@ -327,23 +367,27 @@ class SurgeController:
         """Thrust command (N); see the module docstring for the inputs."""
         check_finite("SurgeController.step", u, v, theta, u_d, leg_index, leg_length, leg_angle)
         return float(surge_step(
-            self.params_array, self.state_array, float(u), float(v), float(theta), float(u_d),
+            self.kernel_params, self.state_array[0], float(u), float(v), float(theta), float(u_d),
             float(leg_index), float(leg_length), float(leg_angle),
         ))
 
     @property
     def estimated_leg_time(self) -> float:
         """t_estCorr of the current leg, s."""
-        return float(self.state_array[SS_TCORR])
+        return float(self.state_array["t_corr"][0])
 
 
 # ------------------------------------------------------------------------------------------- allocation
-AL_C1, AL_C2, AL_C3, AL_NMAX = range(4)
-ALLOC_NPARAMS = 4
-ALLOC_NSTATE = 1
+class AllocationKernelParams(NamedTuple):
+    """What :func:`allocation_step` takes: eq. 2.53's c1, c2, c3 in SI (tau in N) and the saturation, rev/s."""
+
+    c1: float
+    c2: float
+    c3: float
+    n_max: float
 
 
-class AllocationParams(GncParams):
+class AllocationParams(StrictModel):
     """Thrust allocation: eq. 2.51 tau = rho D^4 K_T(J) n|n|, K_T = kt0 - kt1 J (eq. 2.52), inverted (eq. 2.53)."""
 
     rho: float = Field(default=1024.5, gt=0.0, description="water density, kg/m^3 (monograph 1.0245 t/m^3)")
@@ -393,22 +437,20 @@ class AllocationParams(GncParams):
         kw.update(overrides)
         return cls(**kw)  # type: ignore[arg-type]
 
-    def to_array(self) -> np.ndarray:
-        """The kernel's params vector float64[ALLOC_NPARAMS]."""
-        p = np.zeros(ALLOC_NPARAMS)
-        p[AL_C1], p[AL_C2], p[AL_C3] = self.coefficients_si
-        p[AL_NMAX] = self.max_command
-        return p
+    def kernel_params(self) -> AllocationKernelParams:
+        """The kernel's record."""
+        c1, c2, c3 = self.coefficients_si
+        return AllocationKernelParams(c1, c2, c3, self.max_command)
 
 
 @numba.njit(cache=True)
-def allocation_step(params: np.ndarray, state: np.ndarray, tau: float, u: float) -> float:
+def allocation_step(p: AllocationKernelParams, tau: float, u: float) -> float:
     """Eq. 2.53-2.54: propeller command (rev/s) for thrust ``tau`` (N) at surge ``u`` (m/s), saturated."""
-    c1 = params[AL_C1]
-    c2 = params[AL_C2]
-    c3 = params[AL_C3]
+    c1 = p.c1
+    c2 = p.c2
+    c3 = p.c3
     n = c1 * math.sqrt(c2 * u * u + tau) + c3 * u if tau >= 0.0 else -c1 * math.sqrt(c2 * u * u - tau) - c3 * u
-    lim = params[AL_NMAX]
+    lim = p.n_max
     if n > lim:
         n = lim
     elif n < -lim:
@@ -433,14 +475,12 @@ class ThrustAllocation:
 
     def __init__(self, params: AllocationParams | None = None) -> None:
         self.params = params if params is not None else AllocationParams()
-        self.params_array = self.params.to_array()
-        self.state_array = np.zeros(ALLOC_NSTATE)
+        self.kernel_params = self.params.kernel_params()
 
     def reset(self) -> None:
         """Nothing to clear (stateless); kept for the uniform block contract."""
-        self.state_array[:] = 0.0
 
     def step(self, tau: float, u: float) -> float:
         """Propeller command (rev/s) for thrust ``tau`` (N) at filtered surge ``u`` (m/s)."""
         check_finite("ThrustAllocation.step", tau, u)
-        return float(allocation_step(self.params_array, self.state_array, float(tau), float(u)))
+        return float(allocation_step(self.kernel_params, float(tau), float(u)))

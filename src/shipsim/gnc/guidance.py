@@ -3,17 +3,15 @@ appendix E.4), as one block with ``reset``/``step`` and one numba kernel.
 
 Kernel (``@numba.njit(cache=True)``)::
 
-    guidance_step(params, state, waypoints, x, y, theta, u, v, out) -> int
+    guidance_step(p, s, x, y, theta, u, v) -> GuidanceOutput
 
-* ``params`` float64[GUIDANCE_NPARAMS=3]: [R_los (m), R_w (m), R_w_final (m)].
-* ``state`` float64[GUIDANCE_NSTATE=3]: [current waypoint index (starts at 1), no_more_waypoints flag,
-  finished flag].  Reset = [1, 0, 0] (an all-zero state is read as reset).
-* ``waypoints`` float64[n, 3]: rows (x east m, y north m, desired surge m/s), row 0 is the start point.
+* ``p``: :class:`GuidanceKernelParams`: R_los, R_w, R_w_final (m) and the waypoint table float64[n, 3]
+  (rows x east m, y north m, desired surge m/s; row 0 is the start point).
+* ``s``: a :data:`GUIDANCE_STATE_DTYPE` record: the current waypoint index (starts at 1; an all-zero record is
+  read as reset), ``no_more_waypoints`` and ``finished``.
 * ``x, y, theta, u, v``: the (filtered) state, interface frame (m, rad from east CCW, m/s, v positive to port).
-* ``out`` float64[GUIDANCE_NOUT=10], see the ``GO_*`` indices: desired yaw theta_d (rad, [0, 2pi)),
-  desired surge u_d (m/s), current waypoint index, leg length (m), leg direction alpha_k (rad), LOS point
-  x_los, y_los (m), finished flag, no_more_waypoints flag, circle_reaches_leg flag.
-* Returns 1 when the ship has finished (inside R_w_final of the last waypoint), else 0.
+* Returns :class:`GuidanceOutput`: desired yaw and surge, the waypoint index, the leg, the LOS point and flags;
+  ``finished`` once the ship is inside R_w_final of the last waypoint.
 
 Waypoint manager (E.4 ``los``): while waypoints remain, the next waypoint is reached when the ship is within
 R_w of it, or missed when the ship has passed the line through it orthogonal to the leg
@@ -35,21 +33,22 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from shipsim.conventions import wrap_2pi
-from shipsim.gnc._base import GncParams, check_finite, check_waypoints
+from shipsim.gnc._base import check_finite
+from shipsim.models import StrictModel
+from shipsim.waypoints import check_waypoints
 
-GP_R_LOS, GP_R_W, GP_R_W_FINAL = range(3)
-GUIDANCE_NPARAMS = 3
-GS_IDX, GS_NO_MORE, GS_FINISHED = range(3)
-GUIDANCE_NSTATE = 3
-(GO_THETA_D, GO_U_D, GO_IDX, GO_LEG_LENGTH, GO_LEG_ANGLE, GO_X_LOS, GO_Y_LOS, GO_FINISHED, GO_NO_MORE,
- GO_REACHES) = range(10)
-GUIDANCE_NOUT = 10
+GUIDANCE_STATE_DTYPE = np.dtype([
+    ("waypoint", np.int64),  # index of the waypoint steered to (>= 1 once stepped)
+    ("no_more_waypoints", np.bool_),  # the last waypoint was reached (R_w) or missed
+    ("finished", np.bool_),  # inside R_w_final of the last waypoint after that (latches)
+])
+"""The waypoint manager's state record."""
 
 DEFAULT_L_PP = 186.4
 """L_pp of the monograph's tanker, m (the default R_los is 2 L_pp)."""
 
 
-class GuidanceParams(GncParams):
+class GuidanceParams(StrictModel):
     """LOS radius and acceptance radii.  Defaults: R_los = 2 L_pp (eq. 2.12, text), R_w = R_w_final = 50 m."""
 
     R_los: float = Field(default=2.0 * DEFAULT_L_PP, gt=0.0, description="LOS circle radius, m (eq. 2.12: 2 L_pp)")
@@ -69,9 +68,18 @@ class GuidanceParams(GncParams):
         kw.update(overrides)
         return cls(**kw)  # type: ignore[arg-type]
 
-    def to_array(self) -> np.ndarray:
-        """The kernel's params vector float64[GUIDANCE_NPARAMS]."""
-        return np.array([self.R_los, self.R_w, self.R_w_final], dtype=np.float64)
+    def kernel_params(self, waypoints: np.ndarray) -> GuidanceKernelParams:
+        """The kernel's record for a checked waypoint table (:func:`shipsim.waypoints.check_waypoints`)."""
+        return GuidanceKernelParams(self.R_los, self.R_w, self.R_w_final, waypoints)
+
+
+class GuidanceKernelParams(NamedTuple):
+    """What :func:`guidance_step` takes (m; the table float64[n, 3], start point first)."""
+
+    R_los: float
+    R_w: float
+    R_w_final: float
+    waypoints: np.ndarray
 
 
 @numba.njit(cache=True)
@@ -112,56 +120,6 @@ def missed_waypoint(x: float, y: float, wx0: float, wy0: float, wx1: float, wy1:
     return (x - wx1) * (wx1 - wx0) + (y - wy1) * (wy1 - wy0) > 0.0
 
 
-@numba.njit(cache=True)
-def guidance_step(
-    params: np.ndarray, state: np.ndarray, waypoints: np.ndarray,
-    x: float, y: float, theta: float, u: float, v: float, out: np.ndarray,
-) -> int:
-    """One guidance step (waypoint manager, then LOS); see the module docstring for the layout."""
-    n = waypoints.shape[0]
-    idx = int(state[GS_IDX])
-    if idx < 1:  # an all-zero state array means "just reset"
-        idx = 1
-        state[GS_IDX] = 1.0
-    if state[GS_NO_MORE] == 0.0:
-        if reached_waypoint(x, y, waypoints[idx, 0], waypoints[idx, 1], params[GP_R_W]) or missed_waypoint(
-            x, y, waypoints[idx - 1, 0], waypoints[idx - 1, 1], waypoints[idx, 0], waypoints[idx, 1]
-        ):
-            if idx == n - 1:
-                state[GS_NO_MORE] = 1.0
-            else:
-                idx += 1
-                state[GS_IDX] = float(idx)
-    elif reached_waypoint(x, y, waypoints[idx, 0], waypoints[idx, 1], params[GP_R_W_FINAL]):
-        state[GS_FINISHED] = 1.0
-    x0 = waypoints[idx - 1, 0]
-    y0 = waypoints[idx - 1, 1]
-    x1 = waypoints[idx, 0]
-    y1 = waypoints[idx, 1]
-    x_los, y_los, reaches = los_point(x, y, x0, y0, x1, y1, params[GP_R_LOS])
-    chi_d = math.atan2(y_los - y, x_los - x)  # eq. 2.9
-    U = math.sqrt(u * u + v * v)  # eq. 2.4
-    beta = 0.0
-    if U > 1e-9:
-        ratio = v / U
-        if ratio > 1.0:
-            ratio = 1.0
-        elif ratio < -1.0:
-            ratio = -1.0
-        beta = math.asin(ratio)  # eq. 2.6 with v to port
-    out[GO_THETA_D] = wrap_2pi(chi_d - beta)  # eq. 2.8
-    out[GO_U_D] = waypoints[idx, 2]
-    out[GO_IDX] = float(idx)
-    out[GO_LEG_LENGTH] = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2)
-    out[GO_LEG_ANGLE] = math.atan2(y1 - y0, x1 - x0)  # eq. 2.7
-    out[GO_X_LOS] = x_los
-    out[GO_Y_LOS] = y_los
-    out[GO_FINISHED] = state[GS_FINISHED]
-    out[GO_NO_MORE] = state[GS_NO_MORE]
-    out[GO_REACHES] = float(reaches)
-    return 1 if state[GS_FINISHED] != 0.0 else 0
-
-
 class GuidanceOutput(NamedTuple):
     """One guidance step's outputs (SI, radians)."""
 
@@ -186,15 +144,55 @@ class GuidanceOutput(NamedTuple):
     circle_reaches_leg: bool
     """False when |cross-track| >= R_los (LOS point = foot of the perpendicular)."""
 
-    @classmethod
-    def from_array(cls, o: np.ndarray) -> GuidanceOutput:
-        """Read the kernel's ``out`` vector (float64[GUIDANCE_NOUT])."""
-        return cls(
-            theta_d=float(o[GO_THETA_D]), u_d=float(o[GO_U_D]), waypoint_index=int(o[GO_IDX]),
-            leg_length=float(o[GO_LEG_LENGTH]), leg_angle=float(o[GO_LEG_ANGLE]), x_los=float(o[GO_X_LOS]),
-            y_los=float(o[GO_Y_LOS]), finished=bool(o[GO_FINISHED]), no_more_waypoints=bool(o[GO_NO_MORE]),
-            circle_reaches_leg=bool(o[GO_REACHES]),
-        )
+
+@numba.njit(cache=True)
+def guidance_step(p: GuidanceKernelParams, s: np.void, x: float, y: float, theta: float, u: float, v: float
+                  ) -> GuidanceOutput:
+    """One guidance step (waypoint manager, then LOS); see the module docstring."""
+    waypoints = p.waypoints
+    n = waypoints.shape[0]
+    idx = s.waypoint
+    if idx < 1:  # an all-zero state record means "just reset"
+        idx = 1
+        s.waypoint = 1
+    if not s.no_more_waypoints:
+        if reached_waypoint(x, y, waypoints[idx, 0], waypoints[idx, 1], p.R_w) or missed_waypoint(
+            x, y, waypoints[idx - 1, 0], waypoints[idx - 1, 1], waypoints[idx, 0], waypoints[idx, 1]
+        ):
+            if idx == n - 1:
+                s.no_more_waypoints = True
+            else:
+                idx += 1
+                s.waypoint = idx
+    elif reached_waypoint(x, y, waypoints[idx, 0], waypoints[idx, 1], p.R_w_final):
+        s.finished = True
+    x0 = waypoints[idx - 1, 0]
+    y0 = waypoints[idx - 1, 1]
+    x1 = waypoints[idx, 0]
+    y1 = waypoints[idx, 1]
+    x_los, y_los, reaches = los_point(x, y, x0, y0, x1, y1, p.R_los)
+    chi_d = math.atan2(y_los - y, x_los - x)  # eq. 2.9
+    U = math.sqrt(u * u + v * v)  # eq. 2.4
+    beta = 0.0
+    if U > 1e-9:
+        ratio = v / U
+        if ratio > 1.0:
+            ratio = 1.0
+        elif ratio < -1.0:
+            ratio = -1.0
+        beta = math.asin(ratio)  # eq. 2.6 with v to port
+    return GuidanceOutput(
+        wrap_2pi(chi_d - beta),  # eq. 2.8
+        waypoints[idx, 2],
+        idx,
+        math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2),
+        math.atan2(y1 - y0, x1 - x0),  # eq. 2.7
+        x_los,
+        y_los,
+        s.finished,
+        s.no_more_waypoints,
+        reaches == 1,
+    )
 
 
 class LosGuidance:
@@ -205,32 +203,34 @@ class LosGuidance:
 
     def __init__(self, waypoints: object, params: GuidanceParams | None = None) -> None:
         self.params = params if params is not None else GuidanceParams()
-        self.params_array = self.params.to_array()
-        self.waypoints = check_waypoints(waypoints)
-        self.state_array = np.zeros(GUIDANCE_NSTATE)
-        self.out_array = np.zeros(GUIDANCE_NOUT)
-        self.reset()
+        self.state_array = np.zeros(1, GUIDANCE_STATE_DTYPE)
+        """The block's state: one :data:`GUIDANCE_STATE_DTYPE` record."""
+        self.reset(waypoints)
+
+    @property
+    def waypoints(self) -> np.ndarray:
+        """The waypoint table float64[n, 3] (x, y, speed), the start point as row 0."""
+        return self.kernel_params.waypoints
 
     def reset(self, waypoints: object | None = None) -> None:
         """Back to waypoint 1 (optionally with a new waypoint table)."""
         if waypoints is not None:
-            self.waypoints = check_waypoints(waypoints)
-        self.state_array[:] = 0.0
-        self.state_array[GS_IDX] = 1.0
+            self.kernel_params = self.params.kernel_params(check_waypoints(waypoints))
+        self.state_array[:] = np.zeros(1, GUIDANCE_STATE_DTYPE)
+        self.state_array["waypoint"] = 1
 
     def step(self, x: float, y: float, theta: float, u: float, v: float) -> GuidanceOutput:
         """Setpoints for the (filtered) state; see :class:`GuidanceOutput`."""
         check_finite("LosGuidance.step", x, y, theta, u, v)
-        guidance_step(self.params_array, self.state_array, self.waypoints, float(x), float(y), float(theta),
-                      float(u), float(v), self.out_array)
-        return GuidanceOutput.from_array(self.out_array)
+        return guidance_step(self.kernel_params, self.state_array[0], float(x), float(y), float(theta), float(u),
+                             float(v))
 
     @property
     def waypoint_index(self) -> int:
         """Index of the waypoint being steered to."""
-        return int(self.state_array[GS_IDX])
+        return int(self.state_array["waypoint"][0])
 
     @property
     def finished(self) -> bool:
         """True once the ship is inside R_w_final of the last waypoint."""
-        return bool(self.state_array[GS_FINISHED])
+        return bool(self.state_array["finished"][0])

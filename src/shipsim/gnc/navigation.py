@@ -2,21 +2,22 @@
 filters (section 2.2.2: the wave notch filter of eq. 2.14 cascaded with the 6th-order Butterworth low-pass at
 0.10625 Hz), streaming, with all filter memory in the state array, angle-aware for theta.
 
-Kernels (``@numba.njit(cache=True)``); the 6-vectors are ordered (x, y, theta, u, v, r), interface frame:
+Kernels (``@numba.njit(cache=True)``); the motion vectors are float64[6] in the order of
+:data:`shipsim.state.MOTION` (x, y, theta, u, v, r), interface frame:
 
-``sensor_step(params, state, true6, z, out6) -> int``
+``sensor_step(p, true6, z, out6)``
     ``out6 = true6 + sigma * z``, theta wrapped to [0, 2pi).  ``z`` float64[6] standard-normal draws supplied
-    by the caller, in the order x, y, theta, u, v, r.  params float64[SENSOR_NPARAMS=7]:
-    [enabled, sigma_x (m), sigma_y (m), sigma_theta (rad), sigma_xdot (m/s), sigma_ydot (m/s), sigma_r (rad/s)];
-    state float64[SENSOR_NSTATE=1] (unused).  Disabled: out6 = true6 (theta wrapped).  Returns 0.
+    by the caller, in the motion order.  ``p``: :class:`SensorKernelParams` (``enabled``, sigmas in m, rad,
+    m/s, rad/s).  Disabled: out6 = true6 (theta wrapped).
 
-``filter_step(params, state, meas6, out6) -> int``
-    One sample through the cascade, for each of the six channels.  params float64[2 + 8 n_sec]:
-    [n_sec, 0, sos (n_sec x 6, scipy layout b0 b1 b2 a0 a1 a2), zi (n_sec x 2, scipy.signal.sosfilt_zi)].
-    state float64[2 + 12 n_sec]: [initialised, previous unwrapped theta, delay lines (6 channels x n_sec x 2)].
-    The first sample initialises the delay lines to the steady state for that sample (``zi * x0``, as E.7's
-    ``sosfilt(..., zi=sig[0]*zi)``); theta is unwrapped before filtering and the output wrapped to [0, 2pi).
-    Returns 0.  With both filters off n_sec = 0 and the output equals the input.
+``filter_step(p, s, meas6, out6)``
+    One sample through the cascade, for each of the six channels.  ``p``: :class:`FilterKernelParams` (the
+    second-order sections ``sos`` float64[n_sec, 6] in scipy's layout b0 b1 b2 a0 a1 a2, and ``zi``
+    float64[n_sec, 2] from scipy.signal.sosfilt_zi); ``s``: a :data:`FILTER_STATE_DTYPE` record (initialised
+    flag, previous unwrapped theta, delay lines ``z[channel, section, 2]``).  The first sample initialises the
+    delay lines to the steady state for that sample (``zi * x0``, as E.7's ``sosfilt(..., zi=sig[0]*zi)``);
+    theta is unwrapped before filtering and the output wrapped to [0, 2pi).  With both filters off n_sec = 0
+    and the output equals the input.
 
 The Python blocks: :class:`GpsImuSensor` owns a ``numpy.random.Generator`` (``default_rng(seed)``) and draws
 ``standard_normal(6)`` every step (also when disabled, so the stream does not depend on the switch); a fast
@@ -27,7 +28,7 @@ numbers bit for bit.  :class:`StateFilter` designs the SOS at construction with 
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numba
 import numpy as np
@@ -35,19 +36,26 @@ from pydantic import Field
 from scipy import signal
 
 from shipsim.conventions import wrap_2pi, wrap_pi
-from shipsim.gnc._base import GncParams, check_finite
-
-NCHAN = 6
-"""Filtered channels: x, y, theta, u, v, r."""
-CH_THETA = 2
+from shipsim.gnc._base import check_finite
+from shipsim.models import StrictModel
+from shipsim.state import MOTION, NMOTION
 
 # ------------------------------------------------------------------------------------------- sensors
-SE_ON, SE_SX, SE_SY, SE_STH, SE_SXD, SE_SYD, SE_SR = range(7)
-SENSOR_NPARAMS = 7
-SENSOR_NSTATE = 1
 
 
-class SensorParams(GncParams):
+class SensorKernelParams(NamedTuple):
+    """What :func:`sensor_step` takes (see :class:`SensorParams` for the meaning and units)."""
+
+    enabled: bool
+    sigma_x: float
+    sigma_y: float
+    sigma_theta: float
+    sigma_xdot: float
+    sigma_ydot: float
+    sigma_r: float
+
+
+class SensorParams(StrictModel):
     """GPS/IMU noise (eq. 5.5-5.6).  Defaults: the datasheet values of section 5.4 (see docs/gnc.md)."""
 
     enabled: bool = Field(default=True, description="add noise (False: the sensor passes the true state through)")
@@ -58,47 +66,45 @@ class SensorParams(GncParams):
     sigma_ydot: float = Field(default=0.1, ge=0.0, description="GPS velocity accuracy, north, m/s")
     sigma_r: float = Field(default=0.005, ge=0.0, description="IMU yaw-rate noise, rad/s (text; E.3 code has 0.0005)")
 
-    def to_array(self) -> np.ndarray:
-        """The kernel's params vector float64[SENSOR_NPARAMS]."""
-        return np.array(
-            [1.0 if self.enabled else 0.0, self.sigma_x, self.sigma_y, self.sigma_theta, self.sigma_xdot,
-             self.sigma_ydot, self.sigma_r], dtype=np.float64,
-        )
+    def kernel_params(self) -> SensorKernelParams:
+        """The kernel's record."""
+        return SensorKernelParams(self.enabled, self.sigma_x, self.sigma_y, self.sigma_theta, self.sigma_xdot,
+                                  self.sigma_ydot, self.sigma_r)
 
 
 @numba.njit(cache=True)
-def velocity_sigmas(params: np.ndarray, theta: float, u: float, v: float) -> tuple[float, float]:
+def velocity_sigmas(p: SensorKernelParams, theta: float, u: float, v: float) -> tuple[float, float]:
     """sigma_u, sigma_v (m/s) by error propagation of [u, v] = R(theta)^T [xdot, ydot] (eq. 5.6).
 
     d u / d theta = v and d v / d theta = -u, so the heading terms are (v sigma_theta)^2 and (u sigma_theta)^2.
     """
     c = math.cos(theta)
     s = math.sin(theta)
-    sxd = params[SE_SXD]
-    syd = params[SE_SYD]
-    sth = params[SE_STH]
+    sxd = p.sigma_xdot
+    syd = p.sigma_ydot
+    sth = p.sigma_theta
     su = math.sqrt((c * sxd) ** 2 + (s * syd) ** 2 + (v * sth) ** 2)
     sv = math.sqrt((s * sxd) ** 2 + (c * syd) ** 2 + (u * sth) ** 2)
     return su, sv
 
 
 @numba.njit(cache=True)
-def sensor_step(params: np.ndarray, state: np.ndarray, true6: np.ndarray, z: np.ndarray, out6: np.ndarray) -> int:
-    """Sensed state = true state + Gaussian noise (eq. 5.5); see the module docstring."""
-    if params[SE_ON] == 0.0:
-        for i in range(NCHAN):
+def sensor_step(p: SensorKernelParams, true6: np.ndarray, z: np.ndarray, out6: np.ndarray) -> None:
+    """Sensed motion = true motion + Gaussian noise (eq. 5.5); see the module docstring."""
+    m = MOTION
+    if not p.enabled:
+        for i in range(NMOTION):
             out6[i] = true6[i]
-        out6[CH_THETA] = wrap_2pi(true6[CH_THETA])
-        return 0
-    theta = true6[CH_THETA]
-    su, sv = velocity_sigmas(params, theta, true6[3], true6[4])
-    out6[0] = true6[0] + params[SE_SX] * z[0]
-    out6[1] = true6[1] + params[SE_SY] * z[1]
-    out6[2] = wrap_2pi(theta + params[SE_STH] * z[2])
-    out6[3] = true6[3] + su * z[3]
-    out6[4] = true6[4] + sv * z[4]
-    out6[5] = true6[5] + params[SE_SR] * z[5]
-    return 0
+        out6[m.theta] = wrap_2pi(true6[m.theta])
+        return
+    theta = true6[m.theta]
+    su, sv = velocity_sigmas(p, theta, true6[m.u], true6[m.v])
+    out6[m.x] = true6[m.x] + p.sigma_x * z[m.x]
+    out6[m.y] = true6[m.y] + p.sigma_y * z[m.y]
+    out6[m.theta] = wrap_2pi(theta + p.sigma_theta * z[m.theta])
+    out6[m.u] = true6[m.u] + su * z[m.u]
+    out6[m.v] = true6[m.v] + sv * z[m.v]
+    out6[m.r] = true6[m.r] + p.sigma_r * z[m.r]
 
 
 class GpsImuSensor:
@@ -109,9 +115,8 @@ class GpsImuSensor:
 
     def __init__(self, params: SensorParams | None = None, seed: int | None = 0) -> None:
         self.params = params if params is not None else SensorParams()
-        self.params_array = self.params.to_array()
-        self.state_array = np.zeros(SENSOR_NSTATE)
-        self.out_array = np.zeros(NCHAN)
+        self.kernel_params = self.params.kernel_params()
+        self._out = np.zeros(NMOTION)
         self.seed = seed
         self.rng = np.random.default_rng(seed)
 
@@ -124,16 +129,33 @@ class GpsImuSensor:
     def step(self, true6: np.ndarray) -> np.ndarray:
         """Sensed (x, y, theta, u, v, r) for the true state (x, y, theta, u, v, r); returns a new array."""
         t = np.asarray(true6, dtype=np.float64)
-        if t.shape != (NCHAN,):
+        if t.shape != (NMOTION,):
             raise ValueError(f"true6: expected 6 values (x, y, theta, u, v, r), got shape {t.shape}")
         check_finite("GpsImuSensor.step", *t.tolist())
-        z = self.rng.standard_normal(NCHAN)
-        sensor_step(self.params_array, self.state_array, t, z, self.out_array)
-        return self.out_array.copy()
+        z = self.rng.standard_normal(NMOTION)
+        sensor_step(self.kernel_params, t, z, self._out)
+        return self._out.copy()
 
 
 # ------------------------------------------------------------------------------------------- filters
-FILTER_HEADER = 2  # params: [n_sec, reserved]; state: [initialised, previous unwrapped theta]
+MAX_SECTIONS = 12
+"""Most second-order sections the cascade may have (a 12th-order low-pass and a 6th-order band-stop)."""
+
+FILTER_STATE_DTYPE = np.dtype([
+    ("initialised", np.bool_),
+    ("theta_prev", np.float64),  # previous unwrapped theta, rad
+    ("z", np.float64, (NMOTION, MAX_SECTIONS, 2)),  # delay lines: channel, section, 2
+])
+"""The filter's state record (one size for every cascade, so one compiled kernel serves them all)."""
+
+
+class FilterKernelParams(NamedTuple):
+    """What :func:`filter_step` takes: the cascade's sections and their steady-state initial conditions."""
+
+    sos: np.ndarray
+    """float64[n_sec, 6], scipy layout b0 b1 b2 a0 a1 a2 (a0 = 1)."""
+    zi: np.ndarray
+    """float64[n_sec, 2], scipy.signal.sosfilt_zi of ``sos`` (for a unit step)."""
 
 # Continuous notch of eq. 2.14 (Fossen 2011), centred on the 0.083 Hz (0.52124 rad/s) wave frequency.
 NOTCH_OMEGAS = (0.29124, 0.52124, 0.89124)
@@ -141,7 +163,7 @@ NOTCH_ZETA = 0.7
 WAVE_FREQUENCY_HZ = 0.083
 
 
-class FilterParams(GncParams):
+class FilterParams(StrictModel):
     """Wave notch + noise low-pass (section 2.2.2).  Defaults: the monograph's text (eq. 2.14, 2.17)."""
 
     notch: bool = Field(default=True, description="wave notch filter on")
@@ -184,50 +206,45 @@ class FilterParams(GncParams):
         """The cascade (notch first, then low-pass, eq. 2.19) as float64[n_sec, 6]."""
         return np.ascontiguousarray(np.vstack([self.notch_sos(), self.lowpass_sos()]))
 
-    def to_array(self) -> np.ndarray:
-        """The kernel's params vector float64[2 + 8 n_sec]."""
+    def kernel_params(self) -> FilterKernelParams:
+        """The kernel's record: the cascade's sections and their ``sosfilt_zi``."""
         sos = self.sos()
         n = sos.shape[0]
+        if n > MAX_SECTIONS:
+            raise ValueError(f"the filter cascade has {n} second-order sections; at most {MAX_SECTIONS}")
         zi = signal.sosfilt_zi(sos) if n > 0 else np.zeros((0, 2))
-        return np.concatenate([[float(n), 0.0], sos.ravel(), np.asarray(zi).ravel()]).astype(np.float64)
-
-
-def filter_state_size(params_array: np.ndarray) -> int:
-    """Length of the filter state array for a params vector: 2 + 12 n_sec."""
-    return FILTER_HEADER + NCHAN * 2 * int(params_array[0])
+        return FilterKernelParams(sos=np.ascontiguousarray(sos, dtype=np.float64),
+                                  zi=np.ascontiguousarray(zi, dtype=np.float64))
 
 
 @numba.njit(cache=True)
-def filter_step(params: np.ndarray, state: np.ndarray, meas6: np.ndarray, out6: np.ndarray) -> int:
+def filter_step(p: FilterKernelParams, s: np.void, meas6: np.ndarray, out6: np.ndarray) -> None:
     """One streaming step of the SOS cascade for the six channels; see the module docstring."""
-    nsec = int(params[0])
-    sos0 = FILTER_HEADER
-    zi0 = FILTER_HEADER + 6 * nsec
-    z0 = FILTER_HEADER
+    nsec = p.sos.shape[0]
+    sos = p.sos
+    zi = p.zi
+    z = s.z
+    th_c = MOTION.theta
     # unwrap theta against the previous unwrapped value
-    th = meas6[CH_THETA] if state[0] == 0.0 else state[1] + wrap_pi(meas6[CH_THETA] - state[1])
-    state[1] = th
-    if state[0] == 0.0:
-        state[0] = 1.0
-        for c in range(NCHAN):
-            x0 = th if c == CH_THETA else meas6[c]
+    th = meas6[th_c] if not s.initialised else s.theta_prev + wrap_pi(meas6[th_c] - s.theta_prev)
+    s.theta_prev = th
+    if not s.initialised:
+        s.initialised = True
+        for c in range(NMOTION):
+            x0 = th if c == th_c else meas6[c]
             for j in range(nsec):
-                base = z0 + (c * nsec + j) * 2
-                state[base] = params[zi0 + 2 * j] * x0
-                state[base + 1] = params[zi0 + 2 * j + 1] * x0
-    for c in range(NCHAN):
-        xv = th if c == CH_THETA else meas6[c]
+                z[c, j, 0] = zi[j, 0] * x0
+                z[c, j, 1] = zi[j, 1] * x0
+    for c in range(NMOTION):
+        xv = th if c == th_c else meas6[c]
         for j in range(nsec):
-            k = sos0 + 6 * j
-            base = z0 + (c * nsec + j) * 2
             # transposed direct form II, as scipy.signal.sosfilt (a0 = 1)
-            yv = params[k] * xv + state[base]
-            state[base] = params[k + 1] * xv - params[k + 4] * yv + state[base + 1]
-            state[base + 1] = params[k + 2] * xv - params[k + 5] * yv
+            yv = sos[j, 0] * xv + z[c, j, 0]
+            z[c, j, 0] = sos[j, 1] * xv - sos[j, 4] * yv + z[c, j, 1]
+            z[c, j, 1] = sos[j, 2] * xv - sos[j, 5] * yv
             xv = yv
         out6[c] = xv
-    out6[CH_THETA] = wrap_2pi(out6[CH_THETA])
-    return 0
+    out6[th_c] = wrap_2pi(out6[th_c])
 
 
 class StateFilter:
@@ -238,28 +255,28 @@ class StateFilter:
 
     def __init__(self, params: FilterParams | None = None) -> None:
         self.params = params if params is not None else FilterParams()
-        self.params_array = self.params.to_array()
-        self.state_array = np.zeros(filter_state_size(self.params_array))
-        self.out_array = np.zeros(NCHAN)
+        self.kernel_params = self.params.kernel_params()
+        self.state_array = np.zeros(1, FILTER_STATE_DTYPE)
+        """The block's state: one :data:`FILTER_STATE_DTYPE` record."""
+        self._out = np.zeros(NMOTION)
 
     @property
     def sos(self) -> np.ndarray:
         """The cascade's second-order sections, float64[n_sec, 6]."""
-        n = int(self.params_array[0])
-        return self.params_array[FILTER_HEADER:FILTER_HEADER + 6 * n].reshape(n, 6).copy()
+        return self.kernel_params.sos.copy()
 
     def reset(self) -> None:
         """Empty the delay lines (the next sample re-initialises them to its steady state)."""
-        self.state_array[:] = 0.0
+        self.state_array[:] = np.zeros(1, FILTER_STATE_DTYPE)
 
     def step(self, meas6: np.ndarray) -> np.ndarray:
         """Filtered (x, y, theta, u, v, r) for one sensed sample; returns a new array."""
         m = np.asarray(meas6, dtype=np.float64)
-        if m.shape != (NCHAN,):
+        if m.shape != (NMOTION,):
             raise ValueError(f"meas6: expected 6 values (x, y, theta, u, v, r), got shape {m.shape}")
         check_finite("StateFilter.step", *m.tolist())
-        filter_step(self.params_array, self.state_array, m, self.out_array)
-        return self.out_array.copy()
+        filter_step(self.kernel_params, self.state_array[0], m, self._out)
+        return self._out.copy()
 
     def frequency_response(self, f_hz: np.ndarray) -> np.ndarray:
         """Complex response of the cascade at frequencies ``f_hz`` (Hz)."""
@@ -271,11 +288,13 @@ class StateFilter:
 
 
 __all__ = [
+    "FILTER_STATE_DTYPE",
+    "FilterKernelParams",
     "FilterParams",
     "GpsImuSensor",
+    "SensorKernelParams",
     "SensorParams",
     "StateFilter",
-    "filter_state_size",
     "filter_step",
     "sensor_step",
     "velocity_sigmas",

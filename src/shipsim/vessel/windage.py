@@ -1,4 +1,4 @@
-"""Wind loads after Blendermann (1994), compiled.
+"""The vessel's windage: wind loads after Blendermann (1994), compiled (the environment gives only the wind).
 
 Blendermann, W. (1994) "Parameter identification of wind loads on ships", J. Wind Eng. Ind. Aerodyn. 51:339-351,
 in the form tabulated in Fossen's MSS toolbox (``blendermann94.m``):
@@ -16,22 +16,12 @@ from __future__ import annotations
 import math
 
 import numba
-import numpy as np
 
-from shipsim.vessel.mmg import (
-    VP_AF,
-    VP_AL,
-    VP_CDL_BOW,
-    VP_CDL_STERN,
-    VP_CDT,
-    VP_L,
-    VP_SL,
-    VP_WDELTA,
-)
+from shipsim.vessel.params import WindageParams
 
 
 @numba.njit(cache=True)
-def wind_loads(ua: float, va: float, rho_air: float, vp: np.ndarray) -> tuple[float, float, float]:
+def wind_loads(ua: float, va: float, rho_air: float, w: WindageParams) -> tuple[float, float, float]:
     """Wind loads (X forward N, Y to port N, N counterclockwise N m about midship), interface body frame.
 
     ``ua``, ``va``: the apparent air velocity relative to the ship in the body frame (m/s, forward / to port):
@@ -45,16 +35,16 @@ def wind_loads(ua: float, va: float, rho_air: float, vp: np.ndarray) -> tuple[fl
     cg = -ua / vabs
     sg = -va / vabs
     ag = abs(gamma)
-    a_l = vp[VP_AL]
-    cdl_af = vp[VP_CDL_BOW] if cg > 0.0 else vp[VP_CDL_STERN]
-    cdl = cdl_af * vp[VP_AF] / a_l
-    cdt = vp[VP_CDT]
+    a_l = w.A_L
+    cdl_af = w.CDl_bow if cg > 0.0 else w.CDl_stern
+    cdl = cdl_af * w.A_F / a_l
+    cdt = w.CDt
     s2g = 2.0 * sg * cg
-    den = 1.0 - 0.5 * vp[VP_WDELTA] * (1.0 - cdl / cdt) * s2g * s2g
+    den = 1.0 - 0.5 * w.delta * (1.0 - cdl / cdt) * s2g * s2g
     q = 0.5 * rho_air * v2
     cx = -cdl * cg / den
     cy = -cdt * sg / den  # wind from port (gamma > 0) pushes to starboard
     x = q * cx * a_l
     y = q * cy * a_l
-    n = y * (vp[VP_SL] - 0.18 * (ag - 0.5 * math.pi) * vp[VP_L])
+    n = y * (w.s_L - 0.18 * (ag - 0.5 * math.pi) * w.L)
     return x, y, n

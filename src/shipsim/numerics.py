@@ -1,4 +1,7 @@
-"""Small compiled math helpers for the hot loop."""
+"""Shared compiled numerics of the hot loop: sin and cos together, clipping, a small-angle rotation.
+
+Used by the vessel model, the waves and the integrator alike (no physics here).
+"""
 
 from __future__ import annotations
 
@@ -33,3 +36,24 @@ def sincos(p: float) -> tuple[float, float]:
     sign_s = 1.0 - 2.0 * ((qi >> 1) & 1)
     sign_c = 1.0 - 2.0 * (((qi + 1) >> 1) & 1)
     return sign_s * (c if odd else s), sign_c * (s if odd else c)
+
+
+@numba.njit(cache=True)
+def clip(a: float, lo: float, hi: float) -> float:
+    """``a`` limited to [lo, hi]."""
+    return lo if a < lo else (hi if a > hi else a)
+
+
+@numba.njit(cache=True)
+def rotate(c0: float, s0: float, d: float) -> tuple[float, float]:
+    """(cos, sin) of theta0 + d from those of theta0: Taylor for |d| <= 0.05 rad (error < 2e-13), else exact.
+
+    Keeps the stage headings of RK4 off the transcendental critical path (|d| = |r| dt/2 is about 1e-3).
+    """
+    if abs(d) > 0.05:
+        sd, cd = sincos(d)
+    else:
+        d2 = d * d
+        cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 / 720.0))
+        sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 / 5040.0)))
+    return c0 * cd - s0 * sd, s0 * cd + c0 * sd

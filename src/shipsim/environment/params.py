@@ -1,0 +1,60 @@
+"""The environment as the compiled kernels take it: a named record built once from the validated
+:class:`~shipsim.environment.config.Environment` for one ship (its draught and length) and one wave seed.
+
+Directions are "toward", radians from east counterclockwise; velocities are earth-frame components (m/s).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from shipsim.environment.config import Environment
+from shipsim.environment.waves import WaveField, drift_sum, wave_components, wave_field
+
+
+class EnvironmentParams(NamedTuple):
+    """Current, wind and waves for the kernels (SI, interface frame)."""
+
+    current_east: float
+    """Current velocity, east component, m/s."""
+    current_north: float
+    """Current velocity, north component, m/s."""
+    wind_east: float
+    """Wind velocity (toward), east component, m/s."""
+    wind_north: float
+    """Wind velocity (toward), north component, m/s."""
+    air_density: float
+    """kg/m^3."""
+    wave_direction: float
+    """Wave travel direction mu, rad from east CCW."""
+    wave_cos: float
+    """cos(mu)."""
+    wave_sin: float
+    """sin(mu)."""
+    drift_weight: float
+    """Mean-drift weight S = sum A_k^2 (1 - exp(-2 k d)) for this ship's draught, m^2 (0: no drift)."""
+    waves: WaveField
+    """The wave components and their hull transfer tables for this ship's length."""
+
+
+def environment_params(environment: Environment, *, draft: float, length: float, seed: int) -> EnvironmentParams:
+    """The kernels' record of ``environment`` for a ship of ``draft`` and ``length`` (m), waves from ``seed``."""
+    env = environment
+    c, w = env.current, env.wind
+    comps = wave_components(env.waves, seed)
+    return EnvironmentParams(
+        current_east=c.speed * math.cos(c.direction),
+        current_north=c.speed * math.sin(c.direction),
+        wind_east=w.speed * math.cos(w.direction),
+        wind_north=w.speed * math.sin(w.direction),
+        air_density=w.air_density,
+        wave_direction=env.waves.direction,
+        wave_cos=math.cos(env.waves.direction),
+        wave_sin=math.sin(env.waves.direction),
+        drift_weight=drift_sum(comps, draft),
+        waves=wave_field(comps, length),
+    )
+
+
+__all__ = ["EnvironmentParams", "environment_params"]

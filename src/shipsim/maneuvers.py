@@ -24,10 +24,13 @@ import numpy as np
 
 from shipsim.conventions import wrap_pi
 from shipsim.environment import Environment, load_environment
+from shipsim.environment.params import EnvironmentParams
 from shipsim.errors import InputError
-from shipsim.simulator import SimStatus, Simulator, advance
-from shipsim.state import NSTATE, THETA, ShipState, U, X, Y
+from shipsim.simulator import Simulator, advance, copy_state
+from shipsim.state import STATE_FIELDS, Record, ShipState
+from shipsim.status import CODES, RunStatus
 from shipsim.vessel.config import Vessel
+from shipsim.vessel.params import VesselParams
 
 Side = Literal["port", "starboard"]
 
@@ -163,24 +166,30 @@ def _env(environment: Environment | str | None) -> Environment:
     return environment
 
 
-def _run_constant(sim: Simulator, rudder: float, prop: float, duration: float) -> tuple[np.ndarray, SimStatus]:
+def _run_constant(sim: Simulator, rudder: float, prop: float, duration: float) -> tuple[np.ndarray, RunStatus]:
+    """Constant commands for ``duration`` s; the LF records and how it ended (finished, or diverged)."""
     n = max(1, round(duration / sim.dt))
     lf, _ = sim.run(np.full(n, rudder), np.full(n, prop))
-    return lf, sim.status
+    return lf, _ended(sim.status)
+
+
+def _ended(status: RunStatus) -> RunStatus:
+    """A manoeuvre's status: ``finished`` unless the simulator diverged."""
+    return RunStatus.FINISHED if status is RunStatus.RUNNING else status
 
 
 def _track(lf: np.ndarray, dt: float, x_g: float) -> Track:
-    good = np.isfinite(lf[:, 0])
-    lf = lf[good]
-    theta = np.unwrap(lf[:, THETA])
+    """The midship track of LF records (:data:`~shipsim.state.STATE_DTYPE`), NaN rows dropped."""
+    lf = lf[np.isfinite(lf["x"])]
+    theta = np.unwrap(lf["theta"])
     return Track(
         time=np.arange(lf.shape[0]) * dt,
-        x=lf[:, X] - x_g * np.cos(theta),
-        y=lf[:, Y] - x_g * np.sin(theta),
+        x=lf["x"] - x_g * np.cos(theta),
+        y=lf["y"] - x_g * np.sin(theta),
         theta=theta,
-        u=lf[:, U].copy(),
-        rudder=lf[:, 6].copy(),
-        propeller=lf[:, 7].copy(),
+        u=lf["u"].copy(),
+        rudder=lf["rudder"].copy(),
+        propeller=lf["propeller"].copy(),
     )
 
 
@@ -235,7 +244,7 @@ def turning_circle(
         advance_m=adv, transfer_m=trf, tactical_diameter_m=td,
         advance_L=adv / L, transfer_L=trf / L, tactical_diameter_L=td / L,
         time_to_90_s=i90 * dt, time_to_180_s=i180 * dt,
-        final_speed_ratio=float(tr.u[-1] / u0), status=status.name, track=tr,
+        final_speed_ratio=float(tr.u[-1] / u0), status=status.value, track=tr,
     )
 
 
@@ -261,30 +270,30 @@ def initial_turning(
 
 @numba.njit(cache=True)
 def _zigzag_loop(
-    state: np.ndarray, dt: float, angle: float, switch: float, sign0: float, prop: float, n_switch: int,
-    vp: np.ndarray, ep: np.ndarray, waves: np.ndarray, out: np.ndarray,
+    state: Record, dt: float, angle: float, switch: float, sign0: float, prop: float, n_switch: int,
+    vp: VesselParams, ep: EnvironmentParams, out: np.ndarray,
 ) -> tuple[int, int]:
-    """Zigzag: rudder sign*angle until the heading change reaches sign*switch, then reverse; LF rows into out."""
+    """Zigzag: rudder sign*angle until the heading change reaches sign*switch, then reverse; LF records into out."""
     n_max = out.shape[0] - 1
-    out[0, :] = state
-    th0 = state[THETA]
+    copy_state(state, out[0])
+    th0 = state.theta
     prev = th0
     change = 0.0
     sign = sign0
     switches = 0
     for i in range(n_max):
-        code = advance(state, i * dt, dt, sign * angle, prop, vp, ep, waves)
-        if code != 0:
+        code = advance(state, dt, sign * angle, prop, vp, ep)
+        if code != CODES.running:
             return i, code
-        change += wrap_pi(state[THETA] - prev)
-        prev = state[THETA]
-        out[i + 1, :] = state
+        change += wrap_pi(state.theta - prev)
+        prev = state.theta
+        copy_state(state, out[i + 1])
         if sign * change >= switch:
             sign = -sign
             switches += 1
             if switches > n_switch:
-                return i + 1, 0
-    return n_max, 0
+                return i + 1, CODES.finished
+    return n_max, CODES.finished
 
 
 def zigzag_overshoots(
@@ -333,20 +342,19 @@ def zigzag(
     u0, n = _approach(vessel, speed)
     sim = Simulator(vessel, _env(environment), dt=dt, seed=seed, record=False)
     sim.reset(ShipState(u=u0, propeller=n))
-    vp, ep, waves = sim.kernel_args()
     n_steps = round((40.0 + 30.0 * n_overshoots) * vessel.L_pp / u0 / dt)
-    out = np.full((n_steps + 1, NSTATE), np.nan)
-    state = sim.lf_state.as_array()
+    out = np.full((n_steps + 1, len(STATE_FIELDS)), np.nan).view(sim.lf_record.dtype)[:, 0]
+    state = sim.lf_state.to_record()[0]
     sign0 = 1.0 if first == "port" else -1.0
-    done, code = _zigzag_loop(state, dt, math.radians(angle_deg), math.radians(hd), sign0, n, n_overshoots, vp, ep,
-                              waves, out)
+    done, code = _zigzag_loop(state, dt, math.radians(angle_deg), math.radians(hd), sign0, n, n_overshoots,
+                              sim.params.vessel, sim.params.environment, out)
     tr = _track(out[: done + 1], dt, vessel.x_G)
     overshoots, idx = zigzag_overshoots(np.degrees(tr.theta - tr.theta[0]), hd, sign0, n_overshoots)
     times = [float(tr.time[i]) for i in idx]
     return ZigzagResult(
         vessel=vessel.name, angle_deg=float(angle_deg), heading_deg=hd, first=first, approach_speed_m_s=u0,
         L_over_V_s=vessel.L_pp / u0, overshoot_deg=overshoots, overshoot_time_s=times,
-        status=SimStatus(code).name, track=tr,
+        status=RunStatus.from_code(code).value, track=tr,
     )
 
 
@@ -374,7 +382,7 @@ def stopping(
     return StoppingResult(
         vessel=vessel.name, approach_speed_m_s=u0, astern_rev_s=n_ast,
         track_reach_m=reach, track_reach_L=reach / L, head_reach_m=head, head_reach_L=head / L,
-        lateral_deviation_m=_interp(lateral, i_stop), time_to_stop_s=i_stop * dt, status=status.name, track=tr,
+        lateral_deviation_m=_interp(lateral, i_stop), time_to_stop_s=i_stop * dt, status=status.value, track=tr,
     )
 
 
@@ -397,6 +405,27 @@ class Criterion:
                 "passed": self.passed}
 
 
+@dataclass(frozen=True)
+class ImoLimits:
+    """The IMO MSC.137(76) limits (a value passes when it is <= its limit); the 10/10 zigzag's depend on L/V
+    (:func:`zigzag_10_limits`)."""
+
+    advance_L: float = 4.5
+    """Turning: advance, ship lengths (5.3.1)."""
+    tactical_diameter_L: float = 5.0
+    """Turning: tactical diameter, ship lengths (5.3.1)."""
+    initial_turning_L: float = 2.5
+    """Initial turning: track to a 10 deg heading change with 10 deg rudder, ship lengths (5.3.2)."""
+    zigzag_20_first_deg: float = 25.0
+    """20/20 zigzag: first overshoot, deg (5.3.3.3)."""
+    stopping_track_reach_L: float = 15.0
+    """Full astern stopping: track reach, ship lengths (5.3.4)."""
+
+
+IMO = ImoLimits()
+"""The limits :func:`imo_criteria` applies (the CLI prints these, never its own numbers)."""
+
+
 def zigzag_10_limits(L_over_V: float) -> tuple[float, float]:
     """IMO MSC.137(76) 5.3.3.1: (first, second) overshoot limits of the 10/10 zigzag, deg, for L/V in s."""
     if L_over_V < 10.0:
@@ -411,21 +440,21 @@ def imo_criteria(vessel: Vessel, *, speed: float | None = None, dt: float = 0.1)
 
     Turning and zigzags are run to port and starboard; the worse side is reported.
     """
-    L = vessel.L_pp
     turns = [turning_circle(vessel, s * vessel.rudder.max_angle_deg, speed=speed, dt=dt) for s in (1.0, -1.0)]
     init = [initial_turning(vessel, s * 10.0, speed=speed, dt=dt) for s in (1.0, -1.0)]
     z10 = [zigzag(vessel, 10.0, first=f, speed=speed, dt=dt) for f in ("starboard", "port")]
     z20 = [zigzag(vessel, 20.0, first=f, speed=speed, dt=dt) for f in ("starboard", "port")]
     stop = stopping(vessel, speed=speed, dt=dt)
     lim1, lim2 = zigzag_10_limits(z10[0].L_over_V_s)
-    del L
     return [
-        Criterion("turning: advance", max(t.advance_L for t in turns), 4.5, "L"),
-        Criterion("turning: tactical diameter", max(t.tactical_diameter_L for t in turns), 5.0, "L"),
-        Criterion("initial turning: track to 10 deg", max(i.distance_to_10deg_L for i in init), 2.5,
+        Criterion("turning: advance", max(t.advance_L for t in turns), IMO.advance_L, "L"),
+        Criterion("turning: tactical diameter", max(t.tactical_diameter_L for t in turns), IMO.tactical_diameter_L,
                   "L"),
+        Criterion("initial turning: track to 10 deg", max(i.distance_to_10deg_L for i in init),
+                  IMO.initial_turning_L, "L"),
         Criterion("zigzag 10/10: first overshoot", max(z.first_overshoot_deg for z in z10), lim1, "deg"),
         Criterion("zigzag 10/10: second overshoot", max(z.second_overshoot_deg for z in z10), lim2, "deg"),
-        Criterion("zigzag 20/20: first overshoot", max(z.first_overshoot_deg for z in z20), 25.0, "deg"),
-        Criterion("stopping: track reach (full astern)", stop.track_reach_L, 15.0, "L"),
+        Criterion("zigzag 20/20: first overshoot", max(z.first_overshoot_deg for z in z20), IMO.zigzag_20_first_deg,
+                  "deg"),
+        Criterion("stopping: track reach (full astern)", stop.track_reach_L, IMO.stopping_track_reach_L, "L"),
     ]

@@ -28,21 +28,20 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import IO
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import Field, ValidationError
 
 from shipsim.conventions import interface_rudder_to_model, model_rudder_to_interface
 from shipsim.environment import load_environment
 from shipsim.errors import ConfigError, InputError
+from shipsim.models import StrictModel
 from shipsim.simulator import Simulator
 from shipsim.vessel import load_vessel
 
 __all__ = ["Simulation", "TextReport", "Vessel", "create_simulation", "create_text_report", "destroy_report"]
 
 
-class SimulationFile(BaseModel):
+class SimulationFile(StrictModel):
     """The facade's simulation file (the role of pydyna's .p3d)."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
     vessel: str
     environment: str = "calm"

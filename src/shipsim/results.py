@@ -17,7 +17,6 @@ from shipsim.scenario import Scenario
 from shipsim.signals import COLUMNS
 from shipsim.status import RunStatus
 
-
 TIMESERIES_COLUMNS: tuple[str, ...] = COLUMNS
 """Columns of :attr:`RunResult.timeseries`: :data:`shipsim.signals.COLUMNS` (true = reported simulator state;
 ``_s`` sensed; ``_f`` filtered)."""

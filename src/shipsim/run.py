@@ -42,7 +42,7 @@ from shipsim.results import RunResult
 from shipsim.scenario import Scenario
 from shipsim.signals import COLUMNS, INTEGER_COLUMNS, nan_rows
 from shipsim.simulator import PlantParams, Simulator, advance, observe
-from shipsim.state import MOTION, NMOTION, ShipState
+from shipsim.state import MOTION, NMOTION, Record, ShipState
 from shipsim.status import CODES, RunStatus
 from shipsim.vessel import Vessel, load_vessel
 
@@ -149,7 +149,7 @@ class LoopSimulator(NamedTuple):
     """The simulator as the closed loop takes it: its parameter records, its live LF state record, the step."""
 
     plant: PlantParams
-    state: np.void
+    state: Record
     """The :data:`~shipsim.state.STATE_DTYPE` record advanced in place."""
     dt: float
     """Step, s."""

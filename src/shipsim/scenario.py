@@ -12,19 +12,14 @@ import os
 from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from shipsim import resources
 from shipsim.errors import ConfigError
-
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-
-
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+from shipsim.models import Finite, StrictModel
 
 
-class InitialState(_Model):
+class InitialState(StrictModel):
     """Initial state in the interface frame (m, rad, m/s, rad/s)."""
 
     x: Finite = 0.0
@@ -35,7 +30,7 @@ class InitialState(_Model):
     r: Finite = Field(default=0.0, ge=-0.1, le=0.1, description="yaw rate (positive counterclockwise), rad/s")
 
 
-class Waypoint(_Model):
+class Waypoint(StrictModel):
     """A waypoint: position (m) and the desired surge speed on the leg that ends at it (m/s)."""
 
     x: Finite
@@ -43,7 +38,7 @@ class Waypoint(_Model):
     speed: Finite = Field(gt=0.0, le=12.0, description="desired surge velocity, m/s")
 
 
-class AutopilotSettings(_Model):
+class AutopilotSettings(StrictModel):
     """Overrides of the GNC defaults (the monograph's values); ``None`` keeps the default."""
 
     R_los: Finite | None = Field(default=None, gt=0.0, description="LOS circle radius, m (default 2 L_pp)")
@@ -64,7 +59,7 @@ class AutopilotSettings(_Model):
         return sensor_noise if self.lowpass_filter is None else self.lowpass_filter
 
 
-class ReportedResults(_Model):
+class ReportedResults(StrictModel):
     """What the monograph reported for this scenario (chapter 6.1), for side-by-side tables."""
 
     reached_final: bool
@@ -78,7 +73,7 @@ class ReportedResults(_Model):
         return sum(r[0] for r in self.runs) / len(self.runs) if self.runs else float("nan")
 
 
-class Scenario(_Model):
+class Scenario(StrictModel):
     """One path-following run: everything needed to reproduce it."""
 
     name: str = "scenario"

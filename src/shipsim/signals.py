@@ -102,5 +102,5 @@ def topic_columns(topic: str) -> dict[str, str]:
 TOPICS: tuple[str, ...] = tuple(dict.fromkeys(t for s in SIGNALS for t, _ in s.carried))
 """The per-step topics of the node graph that carry signals, in the order of the table."""
 
-__all__ = ["COLUMNS", "INTEGER_COLUMNS", "LEG_LENGTH_FIELD", "ROW_DTYPE", "SIGNALS", "TOPICS", "Signal", "nan_rows", "signal",
-           "topic_columns"]
+__all__ = ["COLUMNS", "INTEGER_COLUMNS", "LEG_LENGTH_FIELD", "ROW_DTYPE", "SIGNALS", "TOPICS", "Signal", "nan_rows",
+           "signal", "topic_columns"]

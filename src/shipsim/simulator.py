@@ -39,7 +39,7 @@ from shipsim.environment.params import EnvironmentParams, environment_params
 from shipsim.environment.waves import drift_loads, wf_motion
 from shipsim.errors import InputError, SimulationDivergedError
 from shipsim.numerics import clip, rotate, sincos
-from shipsim.state import MOTION, MOTION_DTYPE, NMOTION, STATE_DTYPE, STATE_FIELDS, ShipState
+from shipsim.state import MOTION, MOTION_DTYPE, NMOTION, STATE_DTYPE, STATE_FIELDS, Record, ShipState
 from shipsim.status import CODES, RunStatus
 from shipsim.vessel.config import Vessel
 from shipsim.vessel.mmg import mmg_accelerations, mmg_forces
@@ -117,7 +117,7 @@ def rhs(
 
 
 @numba.njit(cache=True)
-def advance(state: np.void, dt: float, rudder_cmd: float, propeller_cmd: float, vp: VesselParams,
+def advance(state: Record, dt: float, rudder_cmd: float, propeller_cmd: float, vp: VesselParams,
             ep: EnvironmentParams) -> int:
     """Advance the LF ``state`` record (:data:`~shipsim.state.STATE_DTYPE`) in place by one RK4 step of ``dt`` s.
 
@@ -178,7 +178,7 @@ def advance(state: np.void, dt: float, rudder_cmd: float, propeller_cmd: float, 
 
 
 @numba.njit(cache=True)
-def observe(state: np.void, t: float, vp: VesselParams, ep: EnvironmentParams, out: np.ndarray) -> None:
+def observe(state: Record, t: float, vp: VesselParams, ep: EnvironmentParams, out: np.ndarray) -> None:
     """Write the reported motion vector (x, y, theta, u, v, r; :data:`~shipsim.state.MOTION` order) into
     ``out``: the LF state plus the first-order wave motion at time ``t`` (s).
 
@@ -211,7 +211,7 @@ def observe(state: np.void, t: float, vp: VesselParams, ep: EnvironmentParams, o
 
 
 @numba.njit(cache=True)
-def copy_state(src: np.void, dst: np.void) -> None:
+def copy_state(src: Record, dst: Record) -> None:
     """Copy every field of one :data:`~shipsim.state.STATE_DTYPE` record into another."""
     dst.x = src.x
     dst.y = src.y
@@ -225,7 +225,7 @@ def copy_state(src: np.void, dst: np.void) -> None:
 
 @numba.njit(cache=True)
 def simulate(
-    state: np.void, t0: float, dt: float, rudder_cmds: np.ndarray, propeller_cmds: np.ndarray,
+    state: Record, t0: float, dt: float, rudder_cmds: np.ndarray, propeller_cmds: np.ndarray,
     vp: VesselParams, ep: EnvironmentParams, lf_out: np.ndarray, obs_out: np.ndarray,
 ) -> tuple[int, int]:
     """Open-loop run: step i uses ``rudder_cmds[i]``, ``propeller_cmds[i]``; ``state`` is advanced in place.
@@ -357,7 +357,7 @@ class Simulator:
         )
 
     @property
-    def lf_record(self) -> np.void:
+    def lf_record(self) -> Record:
         """The live LF state record (:data:`~shipsim.state.STATE_DTYPE`) that :func:`advance` updates in place.
 
         For compiled loops that drive this simulator's state directly (e.g. :mod:`shipsim.run`); writing to it

@@ -6,9 +6,13 @@ All quantities are in the interface frame of :mod:`shipsim.conventions`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
+
+Record = Any
+"""The type of a numpy structured record (one element of a structured array) as kernels take it: numba reads and
+writes its fields as attributes (``s.theta``), which numpy's own ``np.void`` type does not declare."""
 
 STATE_FIELDS: tuple[str, ...] = ("x", "y", "theta", "u", "v", "r", "rudder", "propeller")
 """The simulator's manoeuvring (low-frequency) state: x, y (m), theta (rad), u, v (m/s), r (rad/s), achieved
@@ -73,7 +77,7 @@ class ShipState:
         return rec
 
     @classmethod
-    def from_record(cls, rec: np.void | np.ndarray, time: float = 0.0) -> ShipState:
+    def from_record(cls, rec: Record | np.ndarray, time: float = 0.0) -> ShipState:
         """Build from a :data:`STATE_DTYPE` record (or a one-element array of them)."""
         r = rec[0] if isinstance(rec, np.ndarray) else rec
         return cls(time=float(time), **{name: float(r[name]) for name in STATE_FIELDS})

@@ -11,15 +11,14 @@ from __future__ import annotations
 import math
 import os
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
 from shipsim.conventions import G, from_deg_to_toward_rad, toward_deg_to_rad
+from shipsim.models import StrictModel
 from shipsim.resources import builtin_names, read_toml, resolve, validate
 
 
-class _Directional(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
+class _Directional(StrictModel):
     toward_deg: float | None = Field(default=None, description="direction of travel, deg from east CCW")
     from_deg: float | None = Field(default=None, description="direction it comes from, deg clockwise from north")
 
@@ -83,10 +82,8 @@ class Waves(_Directional):
         return self.height
 
 
-class Environment(BaseModel):
+class Environment(StrictModel):
     """Current, wind and waves.  All optional: a missing section means none."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
     name: str = "unnamed"
     description: str = ""

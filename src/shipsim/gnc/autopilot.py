@@ -56,7 +56,7 @@ from shipsim.gnc.navigation import (
     filter_step,
     sensor_step,
 )
-from shipsim.state import MOTION, NMOTION
+from shipsim.state import MOTION, NMOTION, Record
 
 
 class AutopilotParams(NamedTuple):
@@ -74,10 +74,10 @@ class AutopilotState(NamedTuple):
     """The stateful blocks' records (views into the blocks' ``state_array``), what :func:`autopilot_step`
     updates as ``s``."""
 
-    filter: np.void
-    guidance: np.void
-    yaw: np.void
-    surge: np.void
+    filter: Record
+    guidance: Record
+    yaw: Record
+    surge: Record
 
 
 class Commands(NamedTuple):

@@ -38,6 +38,7 @@ from pydantic import Field
 from shipsim.conventions import wrap_pi
 from shipsim.gnc._base import check_finite
 from shipsim.models import StrictModel
+from shipsim.state import Record
 
 # ---------------------------------------------------------------------------------------------- yaw PID
 YAW_STATE_DTYPE = np.dtype([
@@ -108,7 +109,7 @@ class YawParams(StrictModel):
 
 
 @numba.njit(cache=True)
-def yaw_step(p: YawKernelParams, s: np.void, theta: float, r: float, theta_d: float) -> float:
+def yaw_step(p: YawKernelParams, s: Record, theta: float, r: float, theta_d: float) -> float:
     """One step of the yaw PID; returns the saturated rudder command, rad (positive turns to port)."""
     e = wrap_pi(theta - theta_d)  # eq. 2.34 (for theta, theta_d in [0, 2 pi) it is exactly this wrap)
     if not s.initialised:
@@ -116,10 +117,9 @@ def yaw_step(p: YawKernelParams, s: np.void, theta: float, r: float, theta_d: fl
         s.e_prev = e
         s.theta_d_prev = theta_d
     dt = p.dt
-    if p.yaw_rate_derivative:
+    edot = wrap_pi(e - s.e_prev) / dt  # eq. 2.31 with n = 1 (text)
+    if p.yaw_rate_derivative:  # appendix E.8
         edot = r - wrap_pi(theta_d - s.theta_d_prev) / dt
-    else:
-        edot = wrap_pi(e - s.e_prev) / dt
     enabled = abs(e) <= p.integration_threshold
     integral = s.integral  # sum over i < k (eq. 2.31)
     delta = -p.Kp * e - p.Kd * edot
@@ -309,7 +309,7 @@ def surge_time_estimate(
 
 @numba.njit(cache=True)
 def surge_step(
-    p: SurgeKernelParams, s: np.void, u: float, v: float, theta: float, u_d: float,
+    p: SurgeKernelParams, s: Record, u: float, v: float, theta: float, u_d: float,
     leg_index: float, leg_length: float, leg_angle: float,
 ) -> float:
     """One step of the sliding-mode surge law (eq. 2.50); returns the thrust command tau_1, N."""

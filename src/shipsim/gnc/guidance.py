@@ -35,6 +35,7 @@ from pydantic import Field, model_validator
 from shipsim.conventions import wrap_2pi
 from shipsim.gnc._base import check_finite
 from shipsim.models import StrictModel
+from shipsim.state import Record
 from shipsim.waypoints import check_waypoints
 
 GUIDANCE_STATE_DTYPE = np.dtype([
@@ -146,7 +147,7 @@ class GuidanceOutput(NamedTuple):
 
 
 @numba.njit(cache=True)
-def guidance_step(p: GuidanceKernelParams, s: np.void, x: float, y: float, theta: float, u: float, v: float
+def guidance_step(p: GuidanceKernelParams, s: Record, x: float, y: float, theta: float, u: float, v: float
                   ) -> GuidanceOutput:
     """One guidance step (waypoint manager, then LOS); see the module docstring."""
     waypoints = p.waypoints

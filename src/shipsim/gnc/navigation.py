@@ -38,7 +38,7 @@ from scipy import signal
 from shipsim.conventions import wrap_2pi, wrap_pi
 from shipsim.gnc._base import check_finite
 from shipsim.models import StrictModel
-from shipsim.state import MOTION, NMOTION
+from shipsim.state import MOTION, NMOTION, Record
 
 # ------------------------------------------------------------------------------------------- sensors
 
@@ -218,7 +218,7 @@ class FilterParams(StrictModel):
 
 
 @numba.njit(cache=True)
-def filter_step(p: FilterKernelParams, s: np.void, meas6: np.ndarray, out6: np.ndarray) -> None:
+def filter_step(p: FilterKernelParams, s: Record, meas6: np.ndarray, out6: np.ndarray) -> None:
     """One streaming step of the SOS cascade for the six channels; see the module docstring."""
     nsec = p.sos.shape[0]
     sos = p.sos

@@ -13,18 +13,15 @@ import os
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from shipsim.conventions import KNOT
 from shipsim.errors import ConfigError
+from shipsim.models import StrictModel
 from shipsim.resources import builtin_names, read_toml, resolve, validate
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class HullDerivatives(_Strict):
+class HullDerivatives(StrictModel):
     """Non-dimensional MMG hull derivatives (Yasukawa & Yoshimura 2015, eq. 10-12), v' = v_m/U, r' = r L/U."""
 
     R_0_dash: float = Field(gt=0.0, description="straight-ahead resistance coefficient R'_0 on 0.5 rho L d U^2")
@@ -46,7 +43,7 @@ class HullDerivatives(_Strict):
     N_rrr: float
 
 
-class AddedMass(_Strict):
+class AddedMass(StrictModel):
     """Non-dimensional added masses m'_x, m'_y (on 0.5 rho L^2 d) and added yaw inertia J'_z (on 0.5 rho L^4 d)."""
 
     m_x_dash: float = Field(ge=0.0)
@@ -54,7 +51,7 @@ class AddedMass(_Strict):
     J_z_dash: float = Field(ge=0.0)
 
 
-class Propeller(_Strict):
+class Propeller(StrictModel):
     """Propeller: open-water K_T(J) = k0 + k1 J + k2 J^2, wake and thrust deduction, limits."""
 
     diameter: float = Field(gt=0.0, description="D_P, m")
@@ -83,7 +80,7 @@ class Propeller(_Strict):
         return self.k0 + self.k1 * J + self.k2 * J * J
 
 
-class Rudder(_Strict):
+class Rudder(StrictModel):
     """Rudder and hull-rudder interaction coefficients (Yasukawa & Yoshimura 2015, eq. 13-20)."""
 
     area: float = Field(gt=0.0, description="A_R, movable rudder area, m^2")
@@ -112,7 +109,7 @@ class Rudder(_Strict):
         return math.radians(self.max_rate_deg_s)
 
 
-class Windage(_Strict):
+class Windage(StrictModel):
     """Above-water areas and Blendermann (1994) coefficients for the vessel's type."""
 
     model: Literal["blendermann1994"] = "blendermann1994"
@@ -125,7 +122,7 @@ class Windage(_Strict):
     delta: float = Field(ge=0.0, le=1.0, description="cross-force parameter")
 
 
-class Vessel(_Strict):
+class Vessel(StrictModel):
     """A vessel: principal particulars, MMG coefficients, actuators and windage (SI units)."""
 
     name: str

@@ -78,7 +78,31 @@ def test_run_bag_options_and_early_checks(tmp_path: Path) -> None:
         assert list((bag / name).glob("*.db3"))
     # an existing folder or a bad option fails before any run, with a clear message
     res = runner.invoke(app, ["run", "case01", "--bag", str(bag / "run_01")])
-    assert res.exit_code == 2 and "exists already" in res.output and "Traceback" not in res.output
+    assert res.exit_code == 2 and "Traceback" not in res.output
+    assert f"--bag: {bag / 'run_01'} exists already" in res.stderr  # unwrapped, whatever tmp_path's length
     res = runner.invoke(app, ["run", "case01", "--bag", str(tmp_path / "new"), "-t", "nope"])
     assert res.exit_code == 2 and "unknown topic" in res.output
     assert not (tmp_path / "new").exists()
+
+
+def _one_line_holding(text: str, needle: str) -> str:
+    """The one line of ``text`` that holds ``needle`` whole (an error message hard-wrapped at 80 columns has none)."""
+    lines = [ln for ln in text.splitlines() if needle in ln]
+    assert len(lines) == 1, f"{needle!r} is not whole on one line of:\n{text}"
+    return lines[0]
+
+
+def test_error_messages_are_not_wrapped(tmp_path: Path) -> None:
+    """A user copies the path from an error message: it must be whole on one line, however long.
+    Oracle: the messages the checks raise (run's --bag check, the unknown-vessel message)."""
+    long = tmp_path / ("d" * 200) / "bag"
+    long.mkdir(parents=True)
+    res = runner.invoke(app, ["run", "case01", "--bag", str(long)])
+    assert res.exit_code == 2
+    line = _one_line_holding(res.stderr, str(long))
+    assert line == f"error: --bag: {long} exists already; a bag is written into a new folder"
+    missing = tmp_path / ("v" * 200) / "ship"
+    res = runner.invoke(app, ["maneuver", "turning", "--vessel", str(missing), "--json"])
+    assert res.exit_code == 2 and res.stdout == ""
+    line = _one_line_holding(res.stderr, f"vessel {str(missing)!r} is neither a built-in vessel")
+    assert line.startswith("error: ") and line.endswith("nor a .toml file")

@@ -18,14 +18,18 @@ def register(app: typer.Typer) -> None:
     @app.command()
     def demo(vessel: str = typer.Option("tanker_l186", "--vessel", help="built-in vessel or TOML path")) -> None:
         """The eleven monograph cases beside the monograph's figures, then the vessel's IMO manoeuvre table."""
+        from shipsim.cli.output import fail
         from shipsim.cli.run import print_cases_table, run_cases
-
-        print_cases_table(run_cases(runs=3), 3)
+        from shipsim.errors import ShipsimError
         from shipsim.maneuvers import imo_criteria
         from shipsim.vessel import load_vessel
 
-        v = load_vessel(vessel)
-        criteria = imo_criteria(v)
+        try:
+            v = load_vessel(vessel)  # a bad --vessel fails before the cases run
+            print_cases_table(run_cases(runs=3), 3)
+            criteria = imo_criteria(v)
+        except ShipsimError as exc:
+            raise fail(exc) from None
         t = Table(title=f"{v.name}: IMO MSC.137(76) manoeuvres, calm water, {v.service_speed_kn:.1f} kn, "
                         f"L/V {v.L_pp / v.service_speed:.1f} s", caption="worse of port and starboard")
         t.add_column("criterion")

@@ -12,9 +12,8 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from shipsim.cli.output import fail
 from shipsim.errors import ShipsimError
-
-err_console = Console(stderr=True)
 
 VesselOpt = Annotated[str, typer.Option("--vessel", help="built-in vessel (tanker_l186, kvlcc2) or TOML path")]
 EnvOpt = Annotated[str, typer.Option("--environment", help="built-in environment or TOML path")]
@@ -24,11 +23,6 @@ PlotOpt = Annotated[
     typer.Option("--plot", help="trajectory PNG path (default out/<manoeuvre>_<vessel>.png; none with --json)"),
 ]
 SpeedOpt = Annotated[float | None, typer.Option("--speed-kn", help="approach speed, kn (default: service speed)")]
-
-
-def _fail(exc: Exception) -> typer.Exit:
-    err_console.print(f"[red]error:[/red] {exc}")
-    return typer.Exit(2)
 
 
 def _clean(d: dict[str, Any]) -> dict[str, Any]:
@@ -126,7 +120,7 @@ def register(app: typer.Typer) -> None:
             v = load_vessel(vessel)
             res = turning_circle(v, rudder, environment=environment, speed=_speed(speed_kn))
         except ShipsimError as exc:
-            raise _fail(exc) from None
+            raise fail(exc) from None
         side = "port" if rudder > 0 else "starboard"
         title = f"{v.name}: turning circle, {abs(rudder):.0f} deg to {side}, {res.approach_speed_m_s:.2f} m/s"
         _report(res, "turning", v, title, as_json, plot, lambda: [
@@ -162,7 +156,7 @@ def register(app: typer.Typer) -> None:
             res = zigzag(v, angle, heading, first=first,  # type: ignore[arg-type]
                          environment=environment, speed=_speed(speed_kn))
         except ShipsimError as exc:
-            raise _fail(exc) from None
+            raise fail(exc) from None
         title = f"{v.name}: zigzag {angle:.0f}/{res.heading_deg:.0f}, first to {first}"
         if angle == 10.0 and res.heading_deg == 10.0:
             l1, l2 = zigzag_10_limits(res.L_over_V_s)
@@ -192,7 +186,7 @@ def register(app: typer.Typer) -> None:
             v = load_vessel(vessel)
             res = stopping(v, environment=environment, speed=_speed(speed_kn))
         except ShipsimError as exc:
-            raise _fail(exc) from None
+            raise fail(exc) from None
         title = f"{v.name}: stopping, full astern {res.astern_rev_s:.2f} rev/s"
         _report(res, "stopping", v, title, as_json, plot, lambda: [
             ("track reach", f"{res.track_reach_m:.0f} m = {res.track_reach_L:.2f} L (IMO <= 15 L)"),

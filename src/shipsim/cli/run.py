@@ -12,9 +12,10 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from shipsim.cli.output import fail
 from shipsim.errors import ShipsimError
 
-err_console = Console(stderr=True)
+err_console = Console(stderr=True, soft_wrap=True)
 
 
 def _out_console() -> Console:
@@ -30,11 +31,6 @@ def _fmt(v: Any, nd: int = 1) -> str:
     if isinstance(v, float):
         return f"{v:.{nd}f}"
     return str(v)
-
-
-def _fail(exc: Exception) -> typer.Exit:
-    err_console.print(f"[red]error:[/red] {exc}")
-    return typer.Exit(2)
 
 
 def register(app: typer.Typer) -> None:
@@ -71,7 +67,7 @@ def register(app: typer.Typer) -> None:
                 for res, target in zip(results, bag_dirs, strict=True):
                     write_bag(res, target, topics=topic, storage=storage, distro=distro)
         except ShipsimError as exc:
-            raise _fail(exc) from None
+            raise fail(exc) from None
         if as_json:
             sys.stdout.write(json.dumps(summary) + "\n")
             return
@@ -86,7 +82,10 @@ def register(app: typer.Typer) -> None:
         out: Annotated[Path | None, typer.Option("--out", help="write each case's results under this folder")] = None,
     ) -> None:
         """Run the monograph's eleven cases; our figures beside the monograph's."""
-        rows = run_cases(runs=runs, progress=not as_json, out=out)
+        try:
+            rows = run_cases(runs=runs, progress=not as_json, out=out)
+        except ShipsimError as exc:
+            raise fail(exc) from None
         if as_json:
             sys.stdout.write(json.dumps({"cases": rows}) + "\n")
             return

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import typer
 
+from shipsim.cli.output import fail
 from shipsim.errors import InputError
 
 
@@ -50,7 +51,7 @@ def register(app: typer.Typer) -> None:
                 )
             )
         except InputError as exc:
-            raise typer.BadParameter(str(exc)) from None
+            raise fail(exc) from None
         app_ = create_app(settings, warm_up=warm_up)
         shown = "localhost" if host in ("127.0.0.1", "::1", "0.0.0.0") else host
         url = f"http://{shown}:{port}/"

@@ -141,8 +141,11 @@ def load_scenario(name_or_path: str | os.PathLike[str]) -> Scenario:
 
 
 def builtin_cases() -> list[str]:
-    """Names of the built-in cases (``case01`` ... ``case11``)."""
-    return resources.builtin_names("cases")
+    """Names of the built-in cases (``case01`` ... ``case11``).
+
+    Raises :class:`ConfigError` naming the folders searched when there are none (a broken install).
+    """
+    return resources.builtin_names("cases", required=True)
 
 
 def case_scenario(n: int) -> Scenario:

@@ -227,28 +227,40 @@ def test_nodes_exit_when_their_launcher_is_killed(tmp_path):
             wrapper.kill()
 
 
-def test_settle_waits_for_the_last_rows_of_every_topic():
+def test_settle_waits_for_the_last_rows_of_every_topic(monkeypatch):
     """The end of a run waits until every topic holds the rows counted (not a fixed pause): here the last
-    propeller command arrives 0.5 s late, as it did on a loaded machine."""
+    propeller command arrives 0.5 s late, as it did on a loaded machine.  The clock is a fake one that each
+    ``spin_once(timeout_s)`` advances by ``timeout_s``, so the bounds are checked without wall time."""
+    from types import SimpleNamespace
+
+    import shipsim.ros.launch as launch_mod
     from shipsim.ros.launch import DATA_TOPICS, Recorder, settle_rows
 
+    clock = [1000.0]
+    monkeypatch.setattr(launch_mod, "time", SimpleNamespace(monotonic=lambda: clock[0]))
     rec = Recorder()
     for t in DATA_TOPICS:
         rec.add(t, (1.0,))
     rec.rows["/propeller_rotation"].clear()
-    start = time.monotonic()
+    start = clock[0]
 
     class LateNode:
+        spins = 0
+
         def spin_once(self, timeout_s):
-            time.sleep(timeout_s)
-            if time.monotonic() - start > 0.5 and not rec.rows["/propeller_rotation"]:
+            self.spins += 1
+            clock[0] += timeout_s
+            if clock[0] - start > 0.5 and not rec.rows["/propeller_rotation"]:
                 rec.add("/propeller_rotation", (1.0,))
 
-    settle_rows(LateNode(), rec, lambda: 1, 0.2)
+    node = LateNode()
+    settle_rows(node, rec, lambda: 1, 0.2)
     assert rec.steps == 1
-    t0 = time.monotonic()
-    settle_rows(LateNode(), rec, lambda: 2, 0.0, max_s=0.3)  # rows that never come: bounded wait
-    assert time.monotonic() - t0 < 1.0
+    assert 0.5 < clock[0] - start <= 0.5 + 0.02 + 1e-9  # it waited for the late row, and returned on it
+    node.spins, t0 = 0, clock[0]
+    settle_rows(node, rec, lambda: 2, 0.0, max_s=0.3)  # rows that never come: bounded wait
+    assert 0.3 <= clock[0] - t0 <= 0.3 + 0.02 + 1e-9
+    assert node.spins <= 16
 
 
 def test_cli_launch_error_before_the_run_claims_no_bag(tmp_path):

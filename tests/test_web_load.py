@@ -1,7 +1,7 @@
 """Load, bounded and on loopback: 500 status requests from 20 concurrent clients while 4 runs go, no error.
 
-The figures (latency percentiles) are printed; the bound asserted is loose (p99 under 2 s on this 2-core
-machine shared with other jobs) because the point is "no error, no stall", not a speed record.
+The figures (latency percentiles) are printed, not asserted: the point is "no error, no stall", and the machines
+differ in speed by 3x and more from one session to the next.  ``benchmarks/web_load.py`` measures the latency.
 """
 
 from __future__ import annotations
@@ -27,7 +27,6 @@ def test_500_status_requests_from_20_clients_while_4_runs_go() -> None:
     )
     assert res["requests"] == 500 and res["errors"] == []
     assert res["run_status_after_load"] == ["running"] * 4  # the runs went on during the whole load
-    assert res["p99_ms"] < 2000.0
 
 
 def test_the_load_server_survives_a_port_taken_before_it_binds(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:

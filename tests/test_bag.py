@@ -19,10 +19,10 @@ from typer.testing import CliRunner
 
 from shipsim.cli import app
 from shipsim.errors import InputError
+from shipsim.interfaces.hashes import rihs01
 from shipsim.record import RUN_TOPICS, bag_info, export_csv, read_messages, write_bag
 from shipsim.record.bag import _types_from_stored
 from shipsim.results import TIMESERIES_COLUMNS, RunResult, RunStatus
-from shipsim.ros import rostypes
 from shipsim.scenario import case_scenario
 
 
@@ -49,7 +49,7 @@ def test_write_bag_reads_back_with_rosbags(tmp_path, storage, distro, version):
     with Reader(path) as r:
         conns = {c.topic: c for c in r.connections}
         assert conns["/state"].msgtype == "path_following_interfaces/msg/State"
-        assert conns["/state"].digest == rostypes.rihs01("path_following_interfaces/msg/State")
+        assert conns["/state"].digest == rihs01("path_following_interfaces/msg/State")
         assert "MSG: path_following_interfaces/msg/Velocity" in conns["/state"].msgdef.data
         ts = get_typestore(Stores.EMPTY)
         defs: dict = {}
@@ -115,3 +115,21 @@ def test_topic_selection_when_reading(tmp_path):
         list(read_messages(tmp_path / "b", ["/nope"]))
     out = CliRunner().invoke(app, ["bag", "export", str(tmp_path / "b"), "-o", str(tmp_path / "c"), "-t", "/nope"])
     assert out.exit_code == 2 and not (tmp_path / "c").exists()
+
+
+def test_topic_maps_derive_from_the_signal_table():
+    """The bag's and the launcher's topic maps come from shipsim.signals and the flat codecs' field order: every
+    carried signal is taken from exactly one topic, and each message field is a signal or the leg length."""
+    from shipsim.interfaces.cdr import flat_codec
+    from shipsim.interfaces.topics import DATA_TOPICS, TOPIC_TYPES, columns_from, field_columns
+    from shipsim.signals import SIGNALS
+
+    assert RUN_TOPICS == DATA_TOPICS
+    assert field_columns("/state") == ("x", "y", "theta", "u", "v", "r", "time")
+    assert field_columns("/desired_yaw_angle") == ("theta_d", None, "waypoint")  # distance_waypoints: the leg
+    taken = [c for t in DATA_TOPICS for c, _ in columns_from(t)]
+    assert sorted(taken) == sorted(s.name for s in SIGNALS if s.carried)
+    for t in DATA_TOPICS:
+        paths = flat_codec(TOPIC_TYPES[t]).paths
+        assert len(field_columns(t)) == len(paths)
+        assert all(field_columns(t)[j] == c for c, j in columns_from(t))

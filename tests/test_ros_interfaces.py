@@ -14,8 +14,18 @@ import pytest
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from shipsim.errors import ConfigError
+from shipsim.interfaces.cdr import FlatCodec, flat_codec
+from shipsim.interfaces.hashes import rihs01
+from shipsim.interfaces.msgdefs import (
+    FOREIGN_MSGS,
+    Registry,
+    interfaces_dir,
+    load_registry,
+    msgdef_text,
+    parse_msg,
+    parse_srv,
+)
 from shipsim.ros import rostypes as itf
-from shipsim.ros.msgdefs import FOREIGN_MSGS, Registry, interfaces_dir, load_registry, parse_msg, parse_srv
 
 REG = load_registry()
 OURS = [n for n in REG.msgs if n.startswith("path_following_interfaces/")]
@@ -46,14 +56,26 @@ def test_package_files_are_the_monographs():
     assert "<member_of_group>rosidl_interface_packages</member_of_group>" in (root / "package.xml").read_text()
 
 
-def test_shipped_copy_is_the_same_as_the_repository_files():
+def test_the_colcon_package_is_the_package_data(tmp_path, monkeypatch):
+    """``ros2/path_following_interfaces`` (what a ROS 2 user builds) holds the files shipsim reads: the package
+    data, found through importlib.resources; ``SHIPSIM_ROS_INTERFACES`` takes their place when set."""
+    import shutil
+    from importlib import resources
     from pathlib import Path
 
-    import shipsim.ros.msgdefs as md
-    shipped = Path(md.__file__).resolve().parent / "interfaces" / "path_following_interfaces"
+    monkeypatch.delenv("SHIPSIM_ROS_INTERFACES", raising=False)
+    shipped = interfaces_dir()
+    assert shipped == Path(str(resources.files("shipsim"))) / "interfaces" / "path_following_interfaces"
+    repo = Path(__file__).resolve().parents[1] / "ros2" / "path_following_interfaces"
     for sub in ("msg", "srv"):
-        for p in (interfaces_dir() / sub).iterdir():
-            assert (shipped / sub / p.name).read_text() == p.read_text()
+        for p in (shipped / sub).iterdir():
+            assert (repo / sub / p.name).read_text() == p.read_text()
+    own = tmp_path / "path_following_interfaces"
+    shutil.copytree(shipped, own)
+    (own / "msg" / "Extra.msg").write_text("float64 value\n")
+    monkeypatch.setenv("SHIPSIM_ROS_INTERFACES", str(own))
+    assert interfaces_dir() == own
+    assert "path_following_interfaces/msg/Extra" in load_registry(interfaces_dir()).msgs
 
 
 def test_type_names_follow_rmw_cyclonedds():
@@ -142,21 +164,21 @@ def test_service_bytes_are_header_then_rosbags_body(oracle):
                                   n not in ("rmw_dds_common/msg/NodeEntitiesInfo",
                                             "rmw_dds_common/msg/ParticipantEntitiesInfo")])
 def test_rihs01_equals_rosbags_without_char(oracle, name):
-    assert itf.rihs01(name) == oracle.hash_rihs01(name)
+    assert rihs01(name) == oracle.hash_rihs01(name)
 
 
 def test_rihs01_reference_values():
     # ros2-interop.md section 2: State as rosbags/rosidl compute it; ParticipantEntitiesInfo as the zenoh
     # plugin hard-codes it for Iron and Jazzy (rosbags differs there: it hashes 'char' as char, rosidl as uint8).
-    assert itf.rihs01("path_following_interfaces/msg/State") == (
+    assert rihs01("path_following_interfaces/msg/State") == (
         "RIHS01_8c61e418ddd448be8d36fc2e32564f8addc8615069d00e7e90804f668a3d7f38")
-    assert itf.rihs01("rmw_dds_common/msg/ParticipantEntitiesInfo") == (
+    assert rihs01("rmw_dds_common/msg/ParticipantEntitiesInfo") == (
         "RIHS01_91a0593bacdcc50ea9bdcf849a938b128412cc1ea821245c663bcd26f83c295e")
     # std_msgs as ROS 2 Jazzy publishes them (golden values hard-coded by independent public ROS 2 client
     # libraries, e.g. Rust and C++ type-support tables): oracles that do not go through rosbags
-    assert itf.rihs01("std_msgs/msg/Float32") == (
+    assert rihs01("std_msgs/msg/Float32") == (
         "RIHS01_7170d3d8f841f7be3172ce5f4f59f3a4d7f63b0447e8b33327601ad64d83d6e2")
-    assert itf.rihs01("std_msgs/msg/Bool") == (
+    assert rihs01("std_msgs/msg/Bool") == (
         "RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9")
 
 
@@ -166,10 +188,10 @@ def test_rihs01_of_a_service_equals_rosidl_generated_c():
     # build/haircutterbot_msgs/rosidl_generator_c/haircutterbot_msgs/srv/detail/add_two_ints__description.c
     s = parse_srv("int64 a\nint64 b\n---\nint64 sum\n", "haircutterbot_msgs/srv/AddTwoInts")
     reg = Registry(msgs=dict(REG.msgs), srvs={s.name: s})
-    assert itf.rihs01(s.name, reg) == "RIHS01_7aacb78dd4c887b231e58868919e2cec9c84ebebae861280ce24fd8da3789dd3"
-    assert itf.rihs01(s.request.name, reg) == (
+    assert rihs01(s.name, reg) == "RIHS01_7aacb78dd4c887b231e58868919e2cec9c84ebebae861280ce24fd8da3789dd3"
+    assert rihs01(s.request.name, reg) == (
         "RIHS01_19dd8f68c0f4a329372f16369b4c587d6f72e3c01d32f2afbedeba4a08a691ed")
-    assert itf.rihs01(s.response.name, reg) == (
+    assert rihs01(s.response.name, reg) == (
         "RIHS01_83bb7ee74d9981cae894ba8cde2fb4c7a5e20d549bb55d041cc2d1a53cffcb32")
 
 
@@ -190,7 +212,7 @@ def test_parser_rejects_garbage_and_reads_constants():
 
 
 def test_msgdef_text_embeds_nested_definitions():
-    text = itf.msgdef_text("path_following_interfaces/msg/State")
+    text = msgdef_text("path_following_interfaces/msg/State")
     assert "MSG: path_following_interfaces/msg/Position" in text and "float32 theta 1.57079632679" in text
 
 
@@ -201,7 +223,7 @@ def test_msgdef_text_embeds_nested_definitions():
 def test_flat_codec_bytes_equal_the_idlstruct(name, precise):
     """The node graph's hot path packs values with a struct format derived from the .msg; oracle: the
     IdlStruct serialiser (itself checked against rosbags above), padded to 4 bytes as DataWriter.write pads."""
-    codec = itf.flat_codec(name, precise)
+    codec = flat_codec(name, precise)
     obj = _sample(name, itf.msg_type(name, precise))
     ser = obj.serialize()
     ser = ser.ljust((len(ser) + 3) & ~3, b"\0")
@@ -219,7 +241,7 @@ def test_flat_codec_bytes_equal_the_idlstruct(name, precise):
 
 def test_flat_codec_rejects_arrays():
     with pytest.raises(ConfigError, match="not flat"):
-        itf.FlatCodec("path_following_interfaces/msg/Waypoints")
+        FlatCodec("path_following_interfaces/msg/Waypoints")
 
 
 def test_node_cli_rejects_an_unknown_node():

@@ -195,7 +195,7 @@ def _f32(v):
 
 
 def test_init_simul_then_steps_equal_in_process_simulator(graph):
-    from shipsim.ros.blocks import build_blocks
+    from shipsim.run import build_blocks
 
     rep, s0 = _init(graph, surge=1.0, yaw=0.0)
     assert (rep.surge, rep.yaw) == (1.0, 0.0)
@@ -213,7 +213,7 @@ def test_init_simul_then_steps_equal_in_process_simulator(graph):
 
 
 def test_nan_command_is_rejected_and_last_valid_kept(graph):
-    from shipsim.ros.blocks import build_blocks
+    from shipsim.run import build_blocks
 
     _init(graph)
     sim = build_blocks(load_scenario("case03")).simulator
@@ -229,7 +229,7 @@ def test_nan_command_is_rejected_and_last_valid_kept(graph):
 
 
 def test_end_then_new_init_simul_starts_a_new_run(graph):
-    from shipsim.ros.blocks import build_blocks
+    from shipsim.run import build_blocks
 
     _init(graph)
     _step(graph, 0.0, 1.0)
@@ -255,7 +255,7 @@ def test_ros_graph_metadata(graph):
 
     (cyclonedds 11.0.1's Python builtin-topic readers crash on take(); the matched-endpoint data gives the same.)
     """
-    from shipsim.ros.rostypes import rihs01
+    from shipsim.interfaces.hashes import rihs01
 
     h = graph["state"].get_matched_publications()[0]
     p = graph["state"].get_matched_publication_data(h)

@@ -1,14 +1,15 @@
 """ROS 2 interface definitions: find and parse the ``.msg`` / ``.srv`` files that are the single source of our types.
 
-The path-following interfaces are read from ``ros2/path_following_interfaces/`` (the colcon package a ROS 2 user
-builds), or from the copy shipped as package data.  The few foreign types the nodes use (``std_msgs/Float32``,
-``std_msgs/Bool`` and the ``rmw_dds_common`` discovery messages) are written below in the same ``.msg`` syntax,
-as published by ROS 2 (Iron / Jazzy).
+The path-following interfaces are package data, ``shipsim/interfaces/path_following_interfaces/`` (the colcon
+package a ROS 2 user builds; the repository's ``ros2/path_following_interfaces`` links to it), or the folder
+``$SHIPSIM_ROS_INTERFACES`` names.  The few foreign types the nodes use (``std_msgs/Float32``, ``std_msgs/Bool``
+and the ``rmw_dds_common`` discovery messages) are written below in the same ``.msg`` syntax, as published by
+ROS 2 (Iron / Jazzy).
 
 The parser covers the subset of the ROS 2 interface language the node graph needs: the primitive types, nested
 types (``Pkg/Type`` or a type of the same package), unbounded (``T[]``), bounded (``T[<=N]``) and fixed
 (``T[N]``) arrays, bounded strings (``string<=N``), default values, constants (``TYPE NAME=VALUE``, kept but not
-serialised) and comments.
+serialised) and comments.  :func:`msgdef_text` gives the ``ros2msg`` definition text a bag stores for a type.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import ast
 import os
 import re
 from dataclasses import dataclass, field
+from importlib import resources
 from pathlib import Path
 
 from shipsim.errors import ConfigError
@@ -186,18 +188,20 @@ def parse_srv(text: str, name: str) -> SrvDef:
 def interfaces_dir() -> Path:
     """The folder of the ``path_following_interfaces`` package (with ``msg/`` and ``srv/``).
 
-    Looked up in this order: ``$SHIPSIM_ROS_INTERFACES``; the repository's ``ros2/path_following_interfaces``;
-    the copy installed as package data (``shipsim/ros/interfaces/path_following_interfaces``).
+    ``$SHIPSIM_ROS_INTERFACES`` when it is set (and holds ``msg/``), else the copy shipped as package data
+    (``shipsim/interfaces/path_following_interfaces``, read through :mod:`importlib.resources`).
     """
     env = os.environ.get("SHIPSIM_ROS_INTERFACES")
     candidates = [Path(env)] if env else []
-    candidates.append(Path(__file__).resolve().parents[3] / "ros2" / PACKAGE)
-    candidates.append(Path(__file__).resolve().parent / "interfaces" / PACKAGE)
+    shipped = resources.files("shipsim") / "interfaces" / PACKAGE
+    if isinstance(shipped, Path):  # not inside an archive (a zip has no folder to read)
+        candidates.append(shipped)
     for c in candidates:
         if (c / "msg").is_dir():
             return c
+    looked = ", ".join(str(c) for c in candidates) or f"{shipped} (inside an archive)"
     raise ConfigError(
-        f"the {PACKAGE} interface files were not found (looked in {', '.join(str(c) for c in candidates)}); "
+        f"the {PACKAGE} interface files were not found (looked in {looked}); "
         "set SHIPSIM_ROS_INTERFACES to the package folder"
     )
 
@@ -255,3 +259,14 @@ def load_registry(folder: Path | None = None) -> Registry:
     if folder is None:
         _REGISTRY = reg
     return reg
+
+
+def msgdef_text(name: str, registry: Registry | None = None) -> str:
+    """The concatenated ``ros2msg`` definition rosbag2 stores for a message type (the type's own text, then
+    every nested type's text after a ``====`` line and ``MSG: pkg/msg/Type``)."""
+    reg = registry or load_registry()
+    sep = "=" * 80
+    parts = [reg.msg(name).text.rstrip("\n") + "\n"]
+    for d in reg.dependencies(name):
+        parts.append(f"{sep}\nMSG: {d}\n{reg.msg(d).text.rstrip(chr(10))}\n")
+    return "".join(parts)

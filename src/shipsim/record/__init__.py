@@ -1,4 +1,8 @@
-"""Recording: rosbag2 bags (MCAP or sqlite3) of a run or of the live node graph, and their CSV export."""
+"""Recording: rosbag2 bags (MCAP or sqlite3) of a run or of the live node graph, and their CSV export.
+
+Only :mod:`shipsim.interfaces` (definitions, hashes, flat codecs, topic maps) is used to write a bag, so this
+package never loads the DDS binding.
+"""
 
 from __future__ import annotations
 
@@ -8,22 +12,20 @@ from collections.abc import Iterable
 from typing import TYPE_CHECKING
 
 from shipsim.errors import InputError
+from shipsim.interfaces.cdr import flat_codec
+from shipsim.interfaces.topics import DATA_TOPICS, TOPIC_TYPES, field_columns
 from shipsim.record.bag import BagSummary, BagWriter, Distro, Storage, bag_info, export_csv, read_messages
-from shipsim.ros import convert, rostypes
 
 if TYPE_CHECKING:
+    import pandas as pd
+
     from shipsim.results import RunResult
+    from shipsim.scenario import Scenario
 
-__all__ = ["BagSummary", "BagWriter", "Distro", "Storage", "bag_info", "export_csv", "read_messages", "write_bag"]
+__all__ = ["RUN_TOPICS", "BagSummary", "BagWriter", "Distro", "Storage", "bag_info", "export_csv", "read_messages",
+           "write_bag", "write_timeseries_bag"]
 
-_STATE_COLS = {
-    "/state": ("x", "y", "theta", "u", "v", "r"),
-    "/simulated_state": ("x_s", "y_s", "theta_s", "u_s", "v_s", "r_s"),
-    "/filtered_state": ("x_f", "y_f", "theta_f", "u_f", "v_f", "r_f"),
-}
-_FLOAT_COLS = {"/rudder_angle": "rudder_cmd", "/propeller_thrust": "thrust_cmd", "/propeller_rotation": "propeller_cmd"}
-_CONTROL_COLS = {"/desired_yaw_angle": "theta_d", "/desired_surge_velocity": "u_d"}
-RUN_TOPICS: tuple[str, ...] = (*_STATE_COLS, *_CONTROL_COLS, *_FLOAT_COLS)
+RUN_TOPICS: tuple[str, ...] = DATA_TOPICS
 """The topics a run's bag can hold (the node graph's per-step topics)."""
 
 
@@ -33,17 +35,30 @@ def write_bag(result: RunResult, path: str | os.PathLike[str], topics: Iterable[
 
     Topics default to all of :data:`RUN_TOPICS`; message time stamps are the simulation time (ns from 0).
     """
+    return write_timeseries_bag(result.timeseries, result.scenario, path, topics, storage=storage, distro=distro)
+
+
+def write_timeseries_bag(timeseries: pd.DataFrame, scenario: Scenario, path: str | os.PathLike[str],
+                         topics: Iterable[str] | None = None, storage: str = "mcap",
+                         distro: str = "jazzy") -> BagSummary:
+    """:func:`write_bag` of a time series (columns of :data:`shipsim.signals.COLUMNS`) that ``scenario`` ran.
+
+    Each message's values are the row's columns its fields carry (:func:`~shipsim.interfaces.topics.field_columns`);
+    a Control message's ``distance_waypoints`` is the length (m) of the leg that ends at the row's waypoint.  A
+    message with a NaN value (a column the run did not fill) is not written.
+    """
     chosen = [t if t.startswith("/") else "/" + t for t in (topics or RUN_TOPICS)]
     unknown = [t for t in chosen if t not in RUN_TOPICS]
     if unknown:
         raise InputError(f"unknown bag topic(s) {unknown}; allowed: {', '.join(RUN_TOPICS)}")
-    ts = result.timeseries
-    wps = result.scenario.waypoint_array()
+    ts = timeseries
+    wps = scenario.waypoint_array()
     with BagWriter(path, storage=storage, distro=distro) as bag:
         for t in chosen:
-            bag.add_topic(t, convert.TOPIC_TYPES[t])
+            bag.add_topic(t, TOPIC_TYPES[t])
         cols = {c: ts[c].to_numpy(dtype=float) for c in ts.columns}
-        codecs = {t: rostypes.flat_codec(convert.TOPIC_TYPES[t]) for t in chosen}
+        codecs = {t: flat_codec(TOPIC_TYPES[t]) for t in chosen}
+        fields = {t: field_columns(t) for t in chosen}
         for i in range(len(ts)):
             time = float(cols["time"][i])
             t_ns = round(time * 1e9)
@@ -51,13 +66,7 @@ def write_bag(result: RunResult, path: str | os.PathLike[str], topics: Iterable[
             j = min(max(wp, 1), len(wps) - 1)
             leg = math.hypot(wps[j][0] - wps[j - 1][0], wps[j][1] - wps[j - 1][1])
             for t in chosen:
-                values: tuple[float | int, ...]
-                if t in _STATE_COLS:
-                    values = (*(float(cols[c][i]) for c in _STATE_COLS[t]), time)
-                elif t in _CONTROL_COLS:
-                    values = (float(cols[_CONTROL_COLS[t]][i]), leg, wp)
-                else:
-                    values = (float(cols[_FLOAT_COLS[t]][i]),)
+                values = tuple(leg if c is None else wp if c == "waypoint" else float(cols[c][i]) for c in fields[t])
                 if any(isinstance(v, float) and math.isnan(v) for v in values):
                     continue
                 bag.write(t, t_ns, codecs[t].pack(values))

@@ -19,7 +19,8 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
 from shipsim.errors import ConfigError, InputError
-from shipsim.ros import rostypes
+from shipsim.interfaces.hashes import rihs01
+from shipsim.interfaces.msgdefs import msgdef_text
 
 
 class Storage(StrEnum):
@@ -82,7 +83,7 @@ class BagWriter:
         if topic in self._conns:
             return
         self._conns[topic] = self._writer.add_connection(
-            topic, msgtype, msgdef=rostypes.msgdef_text(msgtype), rihs01=rostypes.rihs01(msgtype),
+            topic, msgtype, msgdef=msgdef_text(msgtype), rihs01=rihs01(msgtype),
             offered_qos_profiles=[DEFAULT_QOS],
         )
         self._types[topic] = msgtype

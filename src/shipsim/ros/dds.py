@@ -30,6 +30,8 @@ from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
 from shipsim.errors import InputError, ShipsimError
+from shipsim.interfaces.cdr import FlatCodec, flat_codec
+from shipsim.interfaces.hashes import rihs01
 from shipsim.ros import rostypes
 
 LOOPBACK_CONFIG = """<CycloneDDS xmlns="https://cdds.io/config">
@@ -121,7 +123,7 @@ class Node:
         self.waitset = WaitSet(self.dp)
         self._topics: dict[str, Topic] = {}
         self._readers: list[tuple[DataReader, ReadCondition, Callable[[Any], None]]] = []
-        self._raw_readers: list[tuple[DataReader, Callable[[Any], None], rostypes.FlatCodec | None]] = []
+        self._raw_readers: list[tuple[DataReader, Callable[[Any], None], FlatCodec | None]] = []
         self._writers: list[DataWriter] = []
         self._all_readers: list[DataReader] = []
         self.reader_topics: list[tuple[str, DataReader]] = []
@@ -129,7 +131,7 @@ class Node:
         pei = rostypes.msg_type("rmw_dds_common/msg/ParticipantEntitiesInfo")
         self._info_writer = DataWriter(
             self.dp, Topic(self.dp, "ros_discovery_info", pei),
-            qos=ros_qos(f"typehash={rostypes.rihs01('rmw_dds_common/msg/ParticipantEntitiesInfo')};",
+            qos=ros_qos(f"typehash={rihs01('rmw_dds_common/msg/ParticipantEntitiesInfo')};",
                         depth=1, transient_local=True))
         self._info_type = pei
         self.closed = False
@@ -165,7 +167,7 @@ class Node:
         ``precise``)."""
         name = LOCKSTEP_PREFIX + "/" + topic.lstrip("/") if precise else topic
         return self.create_writer(dds_topic_name(name), rostypes.msg_type(msgtype, precise),
-                                  f"typehash={rostypes.rihs01(msgtype)};")
+                                  f"typehash={rihs01(msgtype)};")
 
     def subscription(self, topic: str, msgtype: str, callback: Callable[[Any], None],
                      precise: bool = False, depth: int = 10) -> DataReader:
@@ -173,13 +175,13 @@ class Node:
         burst is never overwritten before it is taken (history depth never blocks matching)."""
         name = LOCKSTEP_PREFIX + "/" + topic.lstrip("/") if precise else topic
         return self.create_reader(dds_topic_name(name), rostypes.msg_type(msgtype, precise),
-                                  f"typehash={rostypes.rihs01(msgtype)};", callback, depth)
+                                  f"typehash={rihs01(msgtype)};", callback, depth)
 
     def raw_publisher(self, topic: str, msgtype: str, precise: bool = False, lazy: bool = False) -> RawWriter:
-        """A publisher that writes value tuples through the type's :class:`~shipsim.ros.rostypes.FlatCodec`
+        """A publisher that writes value tuples through the type's :class:`~shipsim.interfaces.cdr.FlatCodec`
         (the same bytes as the IdlStruct, without building one).  ``lazy``: skip serialising and writing while
         no reader has ever been matched."""
-        return RawWriter(self.publisher(topic, msgtype, precise), rostypes.flat_codec(msgtype, precise), lazy)
+        return RawWriter(self.publisher(topic, msgtype, precise), flat_codec(msgtype, precise), lazy)
 
     def raw_subscription(self, topic: str, msgtype: str, callback: Callable[[Any], None], precise: bool = False,
                          depth: int = 10, as_bytes: bool = False) -> DataReader:
@@ -189,11 +191,11 @@ class Node:
         dds_name = dds_topic_name(name)
         cls = rostypes.msg_type(msgtype, precise)
         r = DataReader(self.dp, self._topic(dds_name, cls),
-                       qos=ros_qos(f"typehash={rostypes.rihs01(msgtype)};", depth=depth))
+                       qos=ros_qos(f"typehash={rihs01(msgtype)};", depth=depth))
         self._all_readers.append(r)
         self.reader_topics.append((dds_name, r))
         self.waitset.attach(ReadCondition(r, _ANY))
-        self._raw_readers.append((r, callback, None if as_bytes else rostypes.flat_codec(msgtype, precise)))
+        self._raw_readers.append((r, callback, None if as_bytes else flat_codec(msgtype, precise)))
         return r
 
     def service(self, name: str, srvtype: str, handler: Callable[[Any, Any], None]) -> Service:
@@ -248,7 +250,7 @@ class Node:
 class RawWriter:
     """Writes value tuples (see :meth:`Node.raw_publisher`)."""
 
-    def __init__(self, writer: DataWriter, codec: rostypes.FlatCodec, lazy: bool) -> None:
+    def __init__(self, writer: DataWriter, codec: FlatCodec, lazy: bool) -> None:
         self.writer = writer
         self.codec = codec
         self.lazy = lazy
@@ -274,7 +276,7 @@ class Service:
         self.req_cls, self.resp_cls = rostypes.srv_types(srvtype)
         self.handler = handler
         self.name = name
-        tag = f"serviceid={_gid_string(node.dp)};typehash={rostypes.rihs01(srvtype)};"
+        tag = f"serviceid={_gid_string(node.dp)};typehash={rihs01(srvtype)};"
         self.reader = node.create_reader(dds_topic_name(name, "rq", "Request"), self.req_cls, tag, self._on_request)
         self.writer = node.create_writer(dds_topic_name(name, "rr", "Reply"), self.resp_cls, tag)
 
@@ -325,7 +327,7 @@ class Client:
         self.node = node
         self.name = name
         self.req_cls, self.resp_cls = rostypes.srv_types(srvtype)
-        tag = f"clientid={_gid_string(node.dp)}.{len(node._writers):02x};typehash={rostypes.rihs01(srvtype)};"
+        tag = f"clientid={_gid_string(node.dp)}.{len(node._writers):02x};typehash={rihs01(srvtype)};"
         self.writer = node.create_writer(dds_topic_name(name, "rq", "Request"), self.req_cls, tag)
         self.reader = node.create_reader(dds_topic_name(name, "rr", "Reply"), self.resp_cls, tag)
         self.guid = self.writer.instance_handle & 0xFFFFFFFFFFFFFFFF

@@ -9,6 +9,7 @@ and returns a :class:`~shipsim.results.RunResult` built from what crossed the wi
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import os
 import signal
@@ -19,19 +20,43 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
 
 from shipsim.errors import InputError, ShipsimError
-from shipsim.ros import convert, rostypes
-from shipsim.ros.dds import Node, check_domain_id, ros_domain_id
+from shipsim.interfaces.cdr import flat_codec
+from shipsim.interfaces.topics import (
+    BOOL,
+    DATA_TOPICS,
+    INIT_VALUES,
+    POSITIONS_XY,
+    STATE,
+    TOPIC_TYPES,
+    WAYPOINTS,
+    columns_from,
+)
+from shipsim.record.bag import BagWriter
+from shipsim.ros import rostypes
+from shipsim.ros.convert import bool_msg, state_msg
+from shipsim.ros.dds import Client, Node, check_domain_id, ros_domain_id
 from shipsim.ros.nodes import NODE_NAMES
 from shipsim.scenario import Scenario
+from shipsim.signals import COLUMNS
+from shipsim.status import RunStatus
 
-DATA_TOPICS = ("/state", "/simulated_state", "/filtered_state", "/desired_yaw_angle", "/desired_surge_velocity",
-               "/propeller_thrust", "/rudder_angle", "/propeller_rotation")
+if TYPE_CHECKING:
+    from cyclonedds.pub import DataWriter
+
+    from shipsim.results import RunResult
+
+__all__ = ["DATA_TOPICS", "LaunchTimeoutError", "NodeDiedError", "NodeProcess", "Recorder", "launch", "settle_rows"]
+
+ROW_TOPIC = "/desired_yaw_angle"
+"""The guidance's output: its messages count the rows of the run (the guidance stops at the step it finishes)."""
+INIT_SERVICES = ("/init_setpoints", "/init_surge_control", "/init_yaw_control", "/init_simul")
+"""The services the launcher calls, in the backend's order (E.1 ``/start``)."""
 
 
 POLL_S = 0.01
@@ -106,16 +131,14 @@ def _stop(procs: list[NodeProcess], shutdown: Callable[[], None] | None, grace_s
             p.proc.wait()
 
 
-def _request(cls: Any, sc: Scenario) -> dict[str, Any]:
+def _request(sc: Scenario) -> dict[str, Any]:
     """The InitValues request fields for the scenario (waypoints without the start point)."""
-    from shipsim.ros import rostypes
-
     ini = sc.initial
-    wp_cls = rostypes.msg_type("path_following_interfaces/msg/Waypoints")
-    xy_cls = rostypes.msg_type("path_following_interfaces/msg/PositionsXY")
+    wp_cls = rostypes.msg_type(WAYPOINTS)
+    xy_cls = rostypes.msg_type(POSITIONS_XY)
     waypoints = wp_cls(position=xy_cls(x=[w.x for w in sc.waypoints], y=[w.y for w in sc.waypoints]),
                        velocity=[w.speed for w in sc.waypoints])
-    return {"initial_state": convert.state_msg(ini.x, ini.y, ini.theta, ini.u, ini.v, ini.r, 0.0),
+    return {"initial_state": state_msg(ini.x, ini.y, ini.theta, ini.u, ini.v, ini.r, 0.0),
             "waypoints": waypoints, "surge": 0.0, "yaw": 0.0}
 
 
@@ -123,161 +146,242 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
            storage: str = "mcap", distro: str = "jazzy", topics: list[str] | None = None, pace: float = 0.0,
            domain_id: int | None = None, log_dir: str | os.PathLike[str] | None = None,
            start_timeout_s: float = 90.0, stall_timeout_s: float = 20.0,
-           on_started: Callable[[list[NodeProcess]], None] | None = None) -> Any:
+           on_started: Callable[[list[NodeProcess]], None] | None = None) -> RunResult:
     """Run ``scenario`` through the node graph and return its RunResult.
 
     ``pace`` 0 is lockstep (deterministic, float64 twins); > 0 is real time x ``pace``.  ``record`` writes a
     rosbag2 bag of ``topics`` (default all of the graph's topics).  Raises :class:`NodeDiedError` when a node
     exits mid-run (after stopping the others and closing the bag).
     """
-    from shipsim.record.bag import BagWriter
+    chosen = _check_options(record, topics, domain_id)
+    run = Launch(scenario, scenario.seed if seed is None else int(seed), pace, domain_id, log_dir)
+    try:
+        run.spawn_nodes()
+        if on_started is not None:
+            on_started(run.procs)
+        run.open_recorder()
+        if record is not None:
+            run.open_bag(record, chosen, storage, distro)
+        run.initialise(start_timeout_s)
+        status, rows = run.poll(stall_timeout_s)
+        return run.result(status, rows)
+    finally:
+        run.teardown()
 
-    seed = scenario.seed if seed is None else int(seed)
-    lockstep = pace <= 0.0
+
+def _check_options(record: str | os.PathLike[str] | None, topics: list[str] | None,
+                   domain_id: int | None) -> list[str]:
+    """Fail before any process starts: a bad domain id, an existing bag folder, an unknown topic.  Returns the
+    topics to record (with their leading ``/``; all of :data:`DATA_TOPICS` by default)."""
     if domain_id is None:
         ros_domain_id()  # a bad ROS_DOMAIN_ID fails here, before any process starts
     else:
         check_domain_id(domain_id)
     if record is not None and Path(record).exists():
         raise InputError(f"bag directory {record} already exists; choose a new path")
-    unknown = [t for t in (topics or []) if ("/" + t.lstrip("/")) not in DATA_TOPICS]
+    wanted = list(topics or DATA_TOPICS)
+    unknown = [t for t in wanted if ("/" + t.lstrip("/")) not in DATA_TOPICS]
     if unknown:
         raise InputError(f"unknown topic(s) to record {unknown}; allowed: {', '.join(DATA_TOPICS)}")
-    env = dict(os.environ)
-    if domain_id is not None:
-        env["ROS_DOMAIN_ID"] = str(domain_id)
-    tmp = tempfile.TemporaryDirectory(prefix="shipsim_launch_")
-    logs = Path(log_dir) if log_dir else Path(tmp.name)
-    logs.mkdir(parents=True, exist_ok=True)
-    sc_file = Path(tmp.name) / "scenario.json"
-    sc_file.write_text(scenario.model_dump_json())
-    procs: list[NodeProcess] = []
-    node: Node | None = None
-    bag: BagWriter | None = None
-    shutdown_pub: Any = None
-    try:
+    return ["/" + t.lstrip("/") for t in wanted]
+
+
+class Launch:
+    """One run of the node graph: its processes, the launcher's node with its recorder, and the bag.
+
+    :func:`launch` calls the steps in order (spawn the nodes, open the recorder and the bag, initialise the graph
+    through its services, poll until the end) and :meth:`teardown` in any case.
+    """
+
+    def __init__(self, scenario: Scenario, seed: int, pace: float, domain_id: int | None,
+                 log_dir: str | os.PathLike[str] | None) -> None:
+        self.scenario = scenario
+        self.seed = seed
+        self.pace = pace
+        self.lockstep = pace <= 0.0
+        self.domain_id = domain_id
+        self.env = dict(os.environ)
+        if domain_id is not None:
+            self.env["ROS_DOMAIN_ID"] = str(domain_id)
+        self._tmp = tempfile.TemporaryDirectory(prefix="shipsim_launch_")
+        self.logs = Path(log_dir) if log_dir else Path(self._tmp.name)
+        self.logs.mkdir(parents=True, exist_ok=True)
+        self.scenario_file = Path(self._tmp.name) / "scenario.json"
+        self.scenario_file.write_text(scenario.model_dump_json())
+        self.procs: list[NodeProcess] = []
+        self.node: Node | None = None
+        self.rec = Recorder()
+        self.finished = False
+        """The guidance said it finished (``/end``), or someone sent ``/shutdown``."""
+        self.bag: BagWriter | None = None
+        self._bag_counts: dict[str, int] = {}
+        self._shutdown_pub: DataWriter | None = None
+        self._end_pub: DataWriter | None = None
+        self._waypoints_pub: DataWriter | None = None
+        self._t_start = 0.0
+        self.wall_s = 0.0
+        """Wall time of the run itself (from ``init_simul`` to the end), s."""
+
+    # ---- the steps --------------------------------------------------------------------------------------
+    def spawn_nodes(self) -> None:
+        """Start every node as its own process (``python -m shipsim.ros NAME``), each logging to its file."""
         for name in NODE_NAMES:
-            cmd = [sys.executable, "-m", "shipsim.ros", name, "--scenario-json", str(sc_file), "--seed", str(seed),
+            cmd = [sys.executable, "-m", "shipsim.ros", name, "--scenario-json", str(self.scenario_file),
+                   "--seed", str(self.seed),
                    f"--parent-pid={os.getpid()}"]  # a node stops by itself if this launcher is killed
             if name == "los_guidance":
                 # finished -> /end (the simulator stops stepping), not /shutdown: a node stopped by /shutdown
                 # could quit before the last step's commands reached it (two hops behind the guidance); the
                 # launcher sends /shutdown itself once every topic holds the last row
                 cmd.append("--on-finish=end")
-            if lockstep:
+            if self.lockstep:
                 cmd.append("--precise")
             elif name == "simulator":
-                cmd += ["--pace", str(pace)]
-            log_path = logs / f"{name}.log"
+                cmd += ["--pace", str(self.pace)]
+            log_path = self.logs / f"{name}.log"
             with log_path.open("wb") as fh:
-                proc = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, env=env,
+                proc = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, env=self.env,
                                         start_new_session=True)
-            procs.append(NodeProcess(name, proc, log_path))
-        if on_started is not None:
-            on_started(procs)
-        node = Node("launch_node", domain_id=domain_id)  # None: ROS_DOMAIN_ID, as the nodes
-        rec = Recorder()
-        finished = {"flag": False}
+            self.procs.append(NodeProcess(name, proc, log_path))
+
+    def open_recorder(self) -> None:
+        """The launcher's own node: it records every per-step topic, hears ``/end`` and ``/shutdown`` and
+        publishes ``/shutdown``, ``/end`` and ``/waypoints``."""
+        node = self.node = Node("launch_node", domain_id=self.domain_id)  # None: ROS_DOMAIN_ID, as the nodes
         for t in DATA_TOPICS:
-            node.raw_subscription(t, convert.TOPIC_TYPES[t], (lambda tt: lambda m: rec.add(tt, m))(t),
-                                  precise=lockstep, depth=RECORD_DEPTH)
+            node.raw_subscription(t, TOPIC_TYPES[t], functools.partial(self.rec.add, t), precise=self.lockstep,
+                                  depth=RECORD_DEPTH)
         for t in ("/end", "/shutdown"):  # the guidance's "finished" (and a /shutdown from anyone else)
-            node.subscription(t, convert.BOOL, lambda m: finished.__setitem__("flag", True))
-        shutdown_pub = node.publisher("/shutdown", convert.BOOL)
-        end_pub = node.publisher("/end", convert.BOOL)
-        waypoints_pub = node.publisher("/waypoints", convert.WAYPOINTS)
-        if record is not None:
-            chosen = [t if t.startswith("/") else "/" + t for t in (topics or list(DATA_TOPICS))]
-            bag = BagWriter(record, storage=storage, distro=distro)
-            bag.open()
-            state_codec = rostypes.flat_codec(convert.STATE)
-            dt = scenario.dt
-            counts = dict.fromkeys(chosen, 0)
-            for t in chosen:
-                bag.add_topic(t, convert.TOPIC_TYPES[t])
+            node.subscription(t, BOOL, self._on_finished)
+        self._shutdown_pub = node.publisher("/shutdown", BOOL)
+        self._end_pub = node.publisher("/end", BOOL)
+        self._waypoints_pub = node.publisher("/waypoints", WAYPOINTS)
 
-                def _rec(data: bytes, tt: str = t) -> None:
-                    # stamp: the simulation time of the message's step, k * dt in ns (as write_bag stamps a run):
-                    # a State carries its time (float32, ~30 us off at 940 s, hence snapped to the step); on the
-                    # other topics the k-th message is step k's (one per step, reliable, in order)
-                    if convert.TOPIC_TYPES[tt] == convert.STATE:
-                        k = round(state_codec.unpack(data)[6] / dt)
-                    else:
-                        k = counts[tt]
-                    counts[tt] += 1
-                    assert bag is not None
-                    bag.write(tt, round(k * dt * 1e9), data)
-                node.raw_subscription(t, convert.TOPIC_TYPES[t], _rec, depth=RECORD_DEPTH, as_bytes=True)
-        clients = {s: node.client(s, convert.INIT_VALUES) for s in
-                   ("/init_setpoints", "/init_surge_control", "/init_yaw_control", "/init_simul")}
+    def open_bag(self, record: str | os.PathLike[str], topics: list[str], storage: str, distro: str) -> None:
+        """Open the rosbag2 bag at ``record`` and record ``topics`` into it as their float32 ROS messages."""
+        assert self.node is not None, "open_recorder first"
+        self.bag = BagWriter(record, storage=storage, distro=distro)
+        self.bag.open()
+        self._bag_counts = dict.fromkeys(topics, 0)
+        for t in topics:
+            self.bag.add_topic(t, TOPIC_TYPES[t])
+            self.node.raw_subscription(t, TOPIC_TYPES[t], functools.partial(self._write_bag, t), depth=RECORD_DEPTH,
+                                       as_bytes=True)
+
+    def initialise(self, start_timeout_s: float) -> None:
+        """Wait for every node's services and topics, then initialise the graph as the backend does:
+        ``/waypoints``, then init_setpoints -> init_surge_control -> init_yaw_control -> init_simul (which
+        starts the run)."""
+        node = self.node
+        assert node is not None, "open_recorder first"
+        clients = {s: node.client(s, INIT_VALUES) for s in INIT_SERVICES}
         node.publish_graph()
-
-        def check_alive() -> None:
-            for p in procs:
-                if p.proc.poll() is not None:
-                    raise NodeDiedError(f"node {p.name} (pid {p.proc.pid}) {p.cause()}")
-
         deadline = time.monotonic() + start_timeout_s
         for name, c in clients.items():
-            while not c.wait_for_service(0.2):
-                check_alive()
-                if time.monotonic() > deadline:
-                    raise LaunchTimeoutError(f"service {name} not available after {start_timeout_s} s")
+            self._wait_for_service(name, c, deadline, start_timeout_s)
         # the ROS-side subscriptions of every node must be matched before the first state goes out
-        _wait_matched(node, procs, check_alive, deadline)
-        req = _request(None, scenario)
-        waypoints_pub.write(req["waypoints"])
+        _wait_matched(node, self.procs, self.check_alive, deadline)
+        req = _request(self.scenario)
+        assert self._waypoints_pub is not None
+        self._waypoints_pub.write(req["waypoints"])
         sp = clients["/init_setpoints"].call(**req)
         req["surge"] = sp.surge
         sc_resp = clients["/init_surge_control"].call(**req)
         req["yaw"] = sp.yaw
         yc_resp = clients["/init_yaw_control"].call(**req)
         req["surge"], req["yaw"] = sc_resp.surge, yc_resp.yaw
-        t_start = time.monotonic()
+        self._t_start = time.monotonic()
         clients["/init_simul"].call(**req)
-        n_max = math.floor(scenario.time_limit_s / scenario.dt + 1e-9) + 1  # rows, as shipsim.run
-        status = "running"
-        rows = 0
-        last_progress, last_len = time.monotonic(), 0
 
+    def poll(self, stall_timeout_s: float) -> tuple[RunStatus, int]:
+        """Take what the recorder received until the run ends: the guidance finished, the time limit (the
+        scenario's row count, as the in-process loop), or Ctrl-C.  Returns the status and the rows of the run;
+        raises :class:`NodeDiedError` or :class:`LaunchTimeoutError` (no guidance output for
+        ``stall_timeout_s``)."""
+        node, rec = self.node, self.rec
+        assert node is not None, "open_recorder first"
+        n_max = self.scenario.max_rows
+        last_progress, last_len = time.monotonic(), 0
         try:
             while True:
                 # poll (not wake per sample): the recorder is off the critical path and its readers are deep,
                 # so it leaves the CPU to the nodes (2 cores for 8 processes here)
                 time.sleep(POLL_S)
                 node.spin_once(0.0)
-                n_des = len(rec.rows["/desired_yaw_angle"])
+                n_des = len(rec.rows[ROW_TOPIC])
                 if n_des != last_len:
                     last_len, last_progress = n_des, time.monotonic()
-                if finished["flag"]:
+                if self.finished:
                     # the guidance stops at the step it finished: its outputs count the rows
-                    settle_rows(node, rec, lambda: len(rec.rows["/desired_yaw_angle"]), 0.2)
-                    status, rows = "finished", len(rec.rows["/desired_yaw_angle"])
+                    settle_rows(node, rec, lambda: len(rec.rows[ROW_TOPIC]), 0.2)
+                    status, rows = RunStatus.FINISHED, len(rec.rows[ROW_TOPIC])
                     break
                 if n_des >= n_max:
                     settle_rows(node, rec, lambda: n_max, 0.1)
-                    status = "finished" if finished["flag"] else "time_limit"
+                    status = RunStatus.FINISHED if self.finished else RunStatus.TIME_LIMIT
                     rows = n_max
-                    end_pub.write(convert.bool_msg(True))
+                    assert self._end_pub is not None
+                    self._end_pub.write(bool_msg(True))
                     break
-                check_alive()
+                self.check_alive()
                 if time.monotonic() - last_progress > stall_timeout_s:
                     raise LaunchTimeoutError(f"no new guidance output for {stall_timeout_s} s (at step {n_des})")
         except KeyboardInterrupt:
-            status, rows = "stopped", len(rec.rows["/desired_yaw_angle"])
-        wall = time.monotonic() - t_start
-        return _result(scenario, seed, rec, status, rows, wall, lockstep)
-    finally:
-        _stop(procs, (lambda: shutdown_pub.write(convert.bool_msg(True))) if shutdown_pub is not None else None)
-        if bag is not None:
-            if node is not None:
+            status, rows = RunStatus.STOPPED, len(rec.rows[ROW_TOPIC])
+        self.wall_s = time.monotonic() - self._t_start
+        return status, rows
+
+    def result(self, status: RunStatus, rows: int) -> RunResult:
+        """The RunResult of what crossed the wire (:func:`_result`)."""
+        return _result(self.scenario, self.seed, self.rec, status, rows, self.wall_s, self.lockstep)
+
+    def teardown(self) -> None:
+        """Stop every process started (``/shutdown``, then SIGTERM, then SIGKILL), take the bag's last messages
+        and close it, close the launcher's node and remove the temporary folder."""
+        _stop(self.procs, self._shutdown if self._shutdown_pub is not None else None)
+        if self.bag is not None:
+            if self.node is not None:
                 end = time.monotonic() + 0.1
                 while time.monotonic() < end:
-                    node.spin_once(0.02)
-            bag.close()
-        if node is not None:
-            node.close()
-        tmp.cleanup()
+                    self.node.spin_once(0.02)
+            self.bag.close()
+        if self.node is not None:
+            self.node.close()
+        self._tmp.cleanup()
+
+    # ---- helpers ----------------------------------------------------------------------------------------
+    def check_alive(self) -> None:
+        """Raise :class:`NodeDiedError` naming the first node process that has exited, and why."""
+        for p in self.procs:
+            if p.proc.poll() is not None:
+                raise NodeDiedError(f"node {p.name} (pid {p.proc.pid}) {p.cause()}")
+
+    def _wait_for_service(self, name: str, client: Client, deadline: float, start_timeout_s: float) -> None:
+        while not client.wait_for_service(0.2):
+            self.check_alive()
+            if time.monotonic() > deadline:
+                raise LaunchTimeoutError(f"service {name} not available after {start_timeout_s} s")
+
+    def _on_finished(self, _msg: Any) -> None:
+        self.finished = True
+
+    def _shutdown(self) -> None:
+        assert self._shutdown_pub is not None
+        self._shutdown_pub.write(bool_msg(True))
+
+    def _write_bag(self, topic: str, data: bytes) -> None:
+        """Write one received message into the bag.
+
+        Stamp: the simulation time of the message's step, k * dt in ns (as write_bag stamps a run): a State
+        carries its time (float32, ~30 us off at 940 s, hence snapped to the step); on the other topics the k-th
+        message is step k's (one per step, reliable, in order).
+        """
+        dt = self.scenario.dt
+        is_state = TOPIC_TYPES[topic] == STATE
+        k = round(flat_codec(STATE).unpack(data)[6] / dt) if is_state else self._bag_counts[topic]
+        self._bag_counts[topic] += 1
+        assert self.bag is not None
+        self.bag.write(topic, round(k * dt * 1e9), data)
 
 
 SETTLE_MAX_S = 5.0
@@ -308,32 +412,28 @@ def _wait_matched(node: Node, procs: list[NodeProcess], check_alive: Callable[[]
     raise LaunchTimeoutError("the node graph did not wire up in time")
 
 
-def _result(sc: Scenario, seed: int, rec: Recorder, status: str, rows: int, wall_s: float, lockstep: bool) -> Any:
+def _result(sc: Scenario, seed: int, rec: Recorder, status: RunStatus, rows: int, wall_s: float,
+            lockstep: bool) -> RunResult:
     """A RunResult from the recorded messages, its metrics computed as :class:`shipsim.run.LiveRun` does."""
     from shipsim.metrics import METRIC_NOUT, MO_CTE, MO_WE, metric_step
-    from shipsim.results import TIMESERIES_COLUMNS, RunResult, RunStatus
+    from shipsim.results import RunResult
+    from shipsim.results import RunStatus as ResultStatus
     from shipsim.run import hull_points, run_metrics
     from shipsim.vessel import load_vessel
 
     r = rec.rows
-    n = min(rows, len(r["/state"]), len(r["/desired_yaw_angle"]))
-    cols: dict[str, np.ndarray] = {c: np.full(n, np.nan) for c in TIMESERIES_COLUMNS}
+    n = min(rows, len(r["/state"]), len(r[ROW_TOPIC]))
+    cols: dict[str, np.ndarray] = {c: np.full(n, np.nan) for c in COLUMNS}
 
-    def fill(topic: str, names: tuple[str, ...], idx: tuple[int, ...]) -> None:
+    def fill(topic: str) -> None:
         if not r[topic]:
             return
         arr = np.asarray(r[topic][:n], dtype=np.float64)
-        for name, j in zip(names, idx, strict=True):
+        for name, j in columns_from(topic):
             cols[name][: len(arr)] = arr[:, j]
 
-    fill("/state", ("x", "y", "theta", "u", "v", "r", "time"), (0, 1, 2, 3, 4, 5, 6))
-    fill("/simulated_state", ("x_s", "y_s", "theta_s", "u_s", "v_s", "r_s"), (0, 1, 2, 3, 4, 5))
-    fill("/filtered_state", ("x_f", "y_f", "theta_f", "u_f", "v_f", "r_f"), (0, 1, 2, 3, 4, 5))
-    fill("/desired_yaw_angle", ("theta_d", "waypoint"), (0, 2))
-    fill("/desired_surge_velocity", ("u_d",), (0,))
-    fill("/propeller_thrust", ("thrust_cmd",), (0,))
-    fill("/rudder_angle", ("rudder_cmd",), (0,))
-    fill("/propeller_rotation", ("propeller_cmd",), (0,))
+    for topic in DATA_TOPICS:
+        fill(topic)
     vessel = load_vessel(sc.vessel)
     hull = hull_points(vessel)
     wps = np.ascontiguousarray(sc.waypoint_array(), dtype=np.float64)
@@ -343,12 +443,12 @@ def _result(sc: Scenario, seed: int, rec: Recorder, status: str, rows: int, wall
         cols["cte"][i], cols["we"][i] = mout[MO_CTE], mout[MO_WE]
     ts = pd.DataFrame(cols)
     ts["waypoint"] = ts["waypoint"].astype(np.int64)
-    mets = run_metrics(ts, sc, vessel.beam, finished=status == "finished")
+    mets = run_metrics(ts, sc, vessel.beam, finished=status is RunStatus.FINISHED)
     last_t = float(cols["time"][n - 1]) if n else None
     sim_time = last_t or 0.0
     extra = {"wall_s": wall_s, "steps": n, "realtime_factor": sim_time / wall_s if wall_s > 0 else math.nan,
              "mode": "lockstep" if lockstep else "paced"}
-    message = {"finished": "reached the final waypoint", "stopped": "ended by the user"}.get(
+    message = {RunStatus.FINISHED: "reached the final waypoint", RunStatus.STOPPED: "ended by the user"}.get(
         status, f"time limit {sc.time_limit_s:g} s reached")
-    return RunResult(scenario=sc, seed=seed, status=RunStatus(status), metrics=mets, timeseries=ts, message=message,
-                     extra=extra)
+    return RunResult(scenario=sc, seed=seed, status=ResultStatus(status.value), metrics=mets, timeseries=ts,
+                     message=message, extra=extra)

@@ -24,9 +24,10 @@ from typing import Any
 import numpy as np
 
 from shipsim.errors import ShipsimError
-from shipsim.ros import convert
-from shipsim.ros.blocks import build_blocks
+from shipsim.interfaces.topics import BOOL, INIT_VALUES, TOPIC_TYPES
+from shipsim.ros.convert import bool_msg
 from shipsim.ros.dds import Node, RawWriter
+from shipsim.run import build_blocks
 from shipsim.scenario import Scenario
 from shipsim.state import ShipState
 
@@ -78,7 +79,7 @@ class GraphNode:
         self.node = Node(self.ros_name)
         self.running = True
         self._writers: dict[str, list[RawWriter]] = {}
-        self.node.subscription("/shutdown", convert.BOOL, self._on_shutdown)
+        self.node.subscription("/shutdown", BOOL, self._on_shutdown)
         self.warm()
 
     block_names: tuple[str, ...] = ()
@@ -127,7 +128,7 @@ class GraphNode:
 
     def advertise(self, topic: str) -> None:
         """Create the writer(s) of ``topic``: the float64 twin and the ROS mirror when precise, else ROS only."""
-        msgtype = convert.TOPIC_TYPES[topic]
+        msgtype = TOPIC_TYPES[topic]
         if self.precise:  # the twin drives the graph; the float32 mirror is written while someone listens
             self._writers[topic] = [self.node.raw_publisher(topic, msgtype, precise=True),
                                     self.node.raw_publisher(topic, msgtype, lazy=True)]
@@ -141,7 +142,7 @@ class GraphNode:
 
     def listen(self, topic: str, callback: Callable[[tuple[Any, ...]], None]) -> None:
         """Subscribe ``topic`` (its float64 twin when precise); ``callback(values)``."""
-        self.node.raw_subscription(topic, convert.TOPIC_TYPES[topic], callback, precise=self.precise)
+        self.node.raw_subscription(topic, TOPIC_TYPES[topic], callback, precise=self.precise)
 
     def after_spin(self) -> None:
         """Hook run after each spin (the simulator publishes from here)."""
@@ -190,8 +191,8 @@ class SimulatorNode(GraphNode):
         self.advertise("/state")
         self.listen("/rudder_angle", lambda m: self._command("/rudder_angle", m))
         self.listen("/propeller_rotation", lambda m: self._command("/propeller_rotation", m))
-        self.node.subscription("/end", convert.BOOL, self._on_end)
-        self.node.service("/init_simul", convert.INIT_VALUES, self._init_simul)
+        self.node.subscription("/end", BOOL, self._on_end)
+        self.node.service("/init_simul", INIT_VALUES, self._init_simul)
 
     def _init_simul(self, req: Any, resp: Any) -> None:
         ini = self.scenario.initial
@@ -332,9 +333,9 @@ class LosGuidanceNode(GraphNode):
         self.done = False
         self.advertise("/desired_yaw_angle")
         self.advertise("/desired_surge_velocity")
-        self._finish_pub = self.node.publisher("/" + on_finish, convert.BOOL)
+        self._finish_pub = self.node.publisher("/" + on_finish, BOOL)
         self.listen("/filtered_state", self._on_state)
-        self.node.service("/init_setpoints", convert.INIT_VALUES, self._init)
+        self.node.service("/init_setpoints", INIT_VALUES, self._init)
 
     def _init(self, req: Any, resp: Any) -> None:
         g = self.blocks.guidance
@@ -362,7 +363,7 @@ class LosGuidanceNode(GraphNode):
         if o.finished and not self.done:
             self.done = True
             log(self.ros_name, f"finished path at t = {m[6]:.1f} s")
-            self._finish_pub.write(convert.bool_msg(True))
+            self._finish_pub.write(bool_msg(True))
 
 
 class YawControllerNode(GraphNode):
@@ -378,7 +379,7 @@ class YawControllerNode(GraphNode):
         self.advertise("/rudder_angle")
         self.listen("/filtered_state", lambda m: self.gate.put("/filtered_state", m))
         self.listen("/desired_yaw_angle", lambda m: self.gate.put("/desired_yaw_angle", m))
-        self.node.service("/init_yaw_control", convert.INIT_VALUES, self._init)
+        self.node.service("/init_yaw_control", INIT_VALUES, self._init)
 
     def _init(self, req: Any, resp: Any) -> None:
         y = self.blocks.yaw
@@ -409,7 +410,7 @@ class SurgeControllerNode(GraphNode):
         self.advertise("/propeller_thrust")
         self.listen("/filtered_state", lambda m: self.gate.put("/filtered_state", m))
         self.listen("/desired_surge_velocity", lambda m: self.gate.put("/desired_surge_velocity", m))
-        self.node.service("/init_surge_control", convert.INIT_VALUES, self._init)
+        self.node.service("/init_surge_control", INIT_VALUES, self._init)
 
     def _leg_angle(self, idx: int) -> float:
         w = self.waypoints

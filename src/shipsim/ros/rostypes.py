@@ -1,15 +1,14 @@
-"""DDS types derived from the ROS 2 interface files, ROS 2 names, and RIHS01 type hashes.
+"""cyclonedds types derived from the ROS 2 interface files, and their ROS 2 names.
 
-Every type here is built from :mod:`shipsim.ros.msgdefs` (the ``.msg`` / ``.srv`` text), never written by hand:
+Every type here is built from :mod:`shipsim.interfaces.msgdefs` (the ``.msg`` / ``.srv`` text), never written by
+hand (the pure parts, RIHS01 hashes, definition text and flat CDR codecs, are in :mod:`shipsim.interfaces`):
 
 * messages become ``cyclonedds`` ``IdlStruct`` dataclasses named as rmw_cyclonedds names them,
   ``pkg::msg::dds_::Type_``, so a ROS 2 node matches them by type name;
 * a service becomes ``pkg::srv::dds_::Name_Request_`` / ``Name_Response_`` with rmw_cyclonedds' request
   header (``uint64 guid; int64 seq``, fields ``guid`` and ``seq``) in front of the ROS fields.  The names
   matter only between Python peers (which exchange XTypes type information, so member names must agree); they
-  are those of ros2-interop.md's verified sketch.  A ``.srv`` field named ``guid`` or ``seq`` is rejected;
-* :func:`rihs01` is ROS 2's type hash (rosidl ``calculate_type_hash``: the type description without defaults,
-  ``json.dumps``, SHA-256), with ``char`` hashed as ``uint8`` as rosidl does.
+  are those of ros2-interop.md's verified sketch.  A ``.srv`` field named ``guid`` or ``seq`` is rejected.
 
 ``precise=True`` builds the float64 twins used by the lockstep graph (same layout with every ``float32``
 widened to ``float64``, package ``shipsim_lockstep``): see docs/ros2.md for why.
@@ -18,16 +17,13 @@ widened to ``float64``, package ``shipsim_lockstep``): see docs/ros2.md for why.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
-import struct
 from typing import Any
 
 from cyclonedds.idl import IdlMeta, IdlStruct
 from cyclonedds.idl import types as t
 
 from shipsim.errors import ConfigError
-from shipsim.ros.msgdefs import FieldDef, MsgDef, Registry, load_registry
+from shipsim.interfaces.msgdefs import FieldDef, MsgDef, Registry, load_registry
 
 _SEQUENCE: Any = t.sequence  # the cyclonedds generics, typed loosely (mypy cannot index them)
 _ARRAY: Any = t.array
@@ -163,87 +159,6 @@ def srv_types(name: str) -> tuple[Any, Any]:
     return factory().srv(name)
 
 
-# --- RIHS01 -------------------------------------------------------------------------------------------------
-
-_TYPE_ID = {
-    "int8": 2, "uint8": 3, "int16": 4, "uint16": 5, "int32": 6, "uint32": 7, "int64": 8, "uint64": 9,
-    "float32": 10, "float64": 11, "char": 3,  # rosidl maps msg 'char' to uint8 before hashing
-    "wchar": 14, "bool": 15, "byte": 16, "string": 17, "wstring": 18,
-}
-_NESTED, _BOUNDED_STRING, _BOUNDED_WSTRING = 1, 21, 22
-_FIXED_ARRAY, _BOUNDED_SEQ, _UNBOUNDED_SEQ = 48, 96, 144
-
-
-def _field_desc(f: FieldDef) -> dict[str, object]:
-    if f.is_primitive:
-        tid = _TYPE_ID[f.type]
-        if f.string_bound:
-            tid = _BOUNDED_STRING if f.type == "string" else _BOUNDED_WSTRING
-        nested = ""
-    else:
-        tid, nested = _NESTED, f.type
-    capacity = 0
-    if f.array is not None:
-        if f.array == 0:
-            tid += _UNBOUNDED_SEQ
-        elif f.bounded:
-            tid += _BOUNDED_SEQ
-            capacity = f.array
-        else:
-            tid += _FIXED_ARRAY
-            capacity = f.array
-    return {"name": f.name, "type": {
-        "type_id": tid, "capacity": capacity, "string_capacity": f.string_bound, "nested_type_name": nested}}
-
-
-def _struct_desc(m: MsgDef) -> dict[str, object]:
-    fields = list(m.fields) or [FieldDef("structure_needs_at_least_one_member", "uint8")]
-    return {"type_name": m.name, "fields": [_field_desc(f) for f in fields]}
-
-
-def _digest(top: MsgDef, refs: list[MsgDef]) -> str:
-    doc = {"type_description": _struct_desc(top),
-           "referenced_type_descriptions": [_struct_desc(r) for r in sorted(refs, key=lambda r: r.name)]}
-    return "RIHS01_" + hashlib.sha256(json.dumps(doc).encode("utf-8")).hexdigest()
-
-
-def rihs01(name: str, registry: Registry | None = None) -> str:
-    """ROS 2's RIHS01 type hash of a message (``pkg/msg/Type``) or a service (``pkg/srv/Name``).
-
-    A service's description, as rosidl builds it from Iron on, has the fields ``request_message``,
-    ``response_message`` and ``event_message`` (``Name_Event``: ``service_msgs/ServiceEventInfo info``,
-    ``Name_Request[<=1] request``, ``Name_Response[<=1] response``).
-    """
-    reg = registry or load_registry()
-    if name in reg.srvs:
-        s = reg.srvs[name]
-        event = MsgDef(name=f"{name}_Event", text="", fields=(
-            FieldDef("info", "service_msgs/msg/ServiceEventInfo"),
-            FieldDef("request", s.request.name, array=1, bounded=True),
-            FieldDef("response", s.response.name, array=1, bounded=True),
-        ))
-        top = MsgDef(name=name, text="", fields=(
-            FieldDef("request_message", s.request.name), FieldDef("response_message", s.response.name),
-            FieldDef("event_message", event.name),
-        ))
-        deps = {d for part in (s.request.name, s.response.name, "service_msgs/msg/ServiceEventInfo")
-                for d in [*reg.dependencies(part), part]}
-        refs = [reg.msg(d) for d in sorted(deps)] + [event]
-        return _digest(top, refs)
-    return _digest(reg.msg(name), [reg.msg(d) for d in reg.dependencies(name)])
-
-
-def msgdef_text(name: str, registry: Registry | None = None) -> str:
-    """The concatenated ``ros2msg`` definition rosbag2 stores for a message type (the type's own text, then
-    every nested type's text after a ``====`` line and ``MSG: pkg/msg/Type``)."""
-    reg = registry or load_registry()
-    sep = "=" * 80
-    parts = [reg.msg(name).text.rstrip("\n") + "\n"]
-    for d in reg.dependencies(name):
-        parts.append(f"{sep}\nMSG: {d}\n{reg.msg(d).text.rstrip(chr(10))}\n")
-    return "".join(parts)
-
-
 def to_plain(obj: Any) -> Any:
     """An IdlStruct instance -> nested dicts and lists (for JSON, CSV, comparisons)."""
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
@@ -251,70 +166,3 @@ def to_plain(obj: Any) -> Any:
     if isinstance(obj, list | tuple):
         return [to_plain(v) for v in obj]
     return obj
-
-
-# --- flat codecs (the hot path of the node graph) -------------------------------------------------------------
-
-_STRUCT_CODE = {"bool": "?", "byte": "B", "char": "B", "int8": "b", "uint8": "B", "int16": "h", "uint16": "H",
-                "int32": "i", "uint32": "I", "int64": "q", "uint64": "Q", "float32": "f", "float64": "d"}
-CDR_LE_HEADER = b"\x00\x01\x00\x00"
-"""Encapsulation of every sample: CDR little-endian, XCDR1 (what rmw_cyclonedds and cyclonedds write)."""
-
-
-class FlatCodec:
-    """CDR (XCDR1, little-endian) of a message whose fields, nested ones flattened, are all fixed-size
-    primitives: one ``struct`` format with the CDR alignment, derived from the parsed definition.
-
-    ``pack(values)`` gives the same bytes as the IdlStruct's ``serialize()`` (tested), padded to 4 bytes as the
-    DataWriter pads; ``unpack(data)`` reads a received sample (with its header).  ``paths`` names the values
-    (``position.x``, ...), in order.
-    """
-
-    def __init__(self, name: str, precise: bool = False, registry: Registry | None = None) -> None:
-        reg = registry or load_registry()
-        fmt = ["<"]
-        paths: list[str] = []
-        offset = 0
-
-        def walk(msg: str, prefix: str) -> None:
-            nonlocal offset
-            for f in reg.msg(msg).fields:
-                if f.array is not None or f.type in ("string", "wstring"):
-                    raise ConfigError(f"{name} is not flat (field {prefix}{f.name})")
-                if not f.is_primitive:
-                    walk(f.type, f"{prefix}{f.name}.")
-                    continue
-                typ = "float64" if (precise and f.type == "float32") else f.type
-                code = _STRUCT_CODE[typ]
-                size = struct.calcsize("<" + code)
-                pad = (-offset) % size
-                if pad:
-                    fmt.append(f"{pad}x")
-                fmt.append(code)
-                offset += pad + size
-                paths.append(prefix + f.name)
-
-        walk(name, "")
-        tail = (-(offset + 4)) % 4
-        self.struct = struct.Struct("".join(fmt) + (f"{tail}x" if tail else ""))
-        self.paths = tuple(paths)
-        self.name = name
-
-    def pack(self, values: tuple[Any, ...] | list[Any]) -> bytes:
-        """Header + body for ``values`` (in :attr:`paths` order)."""
-        return CDR_LE_HEADER + self.struct.pack(*values)
-
-    def unpack(self, data: bytes) -> tuple[Any, ...]:
-        """Values of a received sample (header included)."""
-        return self.struct.unpack_from(data, 4)
-
-
-_CODECS: dict[tuple[str, bool], FlatCodec] = {}
-
-
-def flat_codec(name: str, precise: bool = False) -> FlatCodec:
-    """The cached :class:`FlatCodec` of a flat message type."""
-    key = (name, precise)
-    if key not in _CODECS:
-        _CODECS[key] = FlatCodec(name, precise)
-    return _CODECS[key]

@@ -27,7 +27,7 @@ from shipsim.errors import ShipsimError
 from shipsim.interfaces.topics import BOOL, INIT_VALUES, TOPIC_TYPES
 from shipsim.ros.convert import bool_msg
 from shipsim.ros.dds import Node, RawWriter
-from shipsim.run import build_blocks
+from shipsim.run import RunBlocks, build_blocks
 from shipsim.scenario import Scenario
 from shipsim.state import ShipState
 
@@ -72,7 +72,7 @@ class GraphNode:
     ros_name = "node"
 
     def __init__(self, scenario: Scenario, seed: int | None = None, precise: bool = False,
-                 blocks: Any = None) -> None:
+                 blocks: RunBlocks | None = None) -> None:
         self.scenario = scenario
         self.precise = precise
         self.blocks = blocks or build_blocks(scenario, seed)
@@ -177,7 +177,7 @@ class SimulatorNode(GraphNode):
     block_names = ("simulator",)
 
     def __init__(self, scenario: Scenario, seed: int | None = None, precise: bool = False,
-                 blocks: Any = None, pace: float = 0.0) -> None:
+                 blocks: RunBlocks | None = None, pace: float = 0.0) -> None:
         super().__init__(scenario, seed, precise, blocks)
         self.sim = self.blocks.simulator
         self.pace = pace

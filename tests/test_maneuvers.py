@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -31,7 +32,7 @@ from shipsim.maneuvers import (
 )
 from shipsim.vessel import Vessel, load_vessel
 
-mmg = pytest.importorskip("shipmmg.mmg_3dof")
+SHIPMMG = "shipmmg.mmg_3dof"  # the independent oracle: only the tests marked requires(SHIPMMG) need it
 
 KVLCC2 = load_vessel("kvlcc2")
 TANKER = load_vessel("tanker_l186")
@@ -41,7 +42,14 @@ def _hirano(v: Vessel) -> Vessel:
     return v.model_copy(update={"propeller": v.propeller.model_copy(update={"wake_model": "hirano"})})
 
 
+def _shipmmg() -> Any:
+    import shipmmg.mmg_3dof
+
+    return shipmmg.mmg_3dof
+
+
 def _shipmmg_params(v: Vessel) -> tuple[object, object]:
+    mmg = _shipmmg()
     L, d, q2 = v.L_pp, v.draft, 0.5 * v.rho * v.L_pp**2 * v.draft
     h, p, r, am = v.hull, v.propeller, v.rudder, v.added_mass
     basic = mmg.Mmg3DofBasicParams(
@@ -61,6 +69,7 @@ def _shipmmg_params(v: Vessel) -> tuple[object, object]:
 
 def _shipmmg_turning(v: Vessel, rudder_deg: float) -> tuple[float, float, float]:
     """shipmmg turning to starboard (its positive rudder): advance, transfer, tactical diameter in L."""
+    mmg = _shipmmg()
     basic, man = _shipmmg_params(v)
     u0 = v.service_speed
     n = v.self_propulsion_rev_s(u0)
@@ -81,6 +90,7 @@ def _shipmmg_turning(v: Vessel, rudder_deg: float) -> tuple[float, float, float]
 
 def _shipmmg_zigzag(v: Vessel, angle_deg: float, first: str = "starboard", t_end: float = 900.0) -> list[float]:
     """shipmmg zigzag; each leg one solve_ivp with a terminal heading event (rtol 1e-9)."""
+    mmg = _shipmmg()
     basic, man = _shipmmg_params(v)
     u0 = v.service_speed
     n = v.self_propulsion_rev_s(u0)
@@ -115,6 +125,7 @@ def kvlcc2_turn() -> tuple[float, float, float]:
     return _shipmmg_turning(KVLCC2, 35.0)
 
 
+@pytest.mark.requires(SHIPMMG)
 def test_kvlcc2_turning_against_shipmmg(kvlcc2_turn: tuple[float, float, float]) -> None:
     adv, trf, td = kvlcc2_turn
     ours = turning_circle(KVLCC2, -35.0)  # to starboard, as shipmmg's positive rudder
@@ -136,6 +147,7 @@ def test_kvlcc2_turning_against_the_reference_script() -> None:
     assert ours.propeller_rev_s == pytest.approx(1.753, rel=5e-3)
 
 
+@pytest.mark.requires(SHIPMMG)
 @pytest.mark.parametrize("first", ["starboard", "port"])
 @pytest.mark.parametrize("angle", [10.0, 20.0])
 def test_kvlcc2_zigzag_against_shipmmg(angle: float, first: str) -> None:

@@ -2,30 +2,21 @@
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import pytest
 
 from shipsim.errors import ConfigError, UnknownNameError
 from shipsim.scenario import builtin_cases, case_scenario, load_scenario, scenario_from_dict
 
-REF = Path(__file__).resolve().parents[2] / "shared" / "reference" / "seed_cases.json"
 L_PP = 186.4
-
-
-def _reference() -> dict:
-    if not REF.is_file():  # the CI clone has shared/ beside it; a lone clone may not
-        pytest.skip("shared/reference/seed_cases.json not present")
-    return json.loads(REF.read_text())
 
 
 def test_eleven_cases_are_built_in() -> None:
     assert builtin_cases() == [f"case{i:02d}" for i in range(1, 12)]
 
 
-def test_cases_match_the_transcribed_monograph_data() -> None:
-    ref = _reference()
+def test_cases_match_the_transcribed_monograph_data(seed_cases: dict) -> None:
+    """Oracle: shared/reference/seed_cases.json (the ``seed_cases`` fixture of conftest.py)."""
+    ref = seed_cases
     for c in ref["cases"]:
         sc = case_scenario(c["case"])
         path = ref["paths"][c["path"]]

@@ -18,7 +18,6 @@ import pytest
 from shipsim.web import ServerSettings
 from shipsim.web.background import serve_in_thread
 
-CHROMIUM = Path("/usr/bin/chromium")
 ARTIFACTS = Path(__file__).resolve().parents[1] / "test-artifacts"
 STATIC = Path(__file__).resolve().parents[1] / "src" / "shipsim" / "web" / "static"
 FLAGS = [
@@ -26,7 +25,8 @@ FLAGS = [
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
 ]
 
-pytestmark = [pytest.mark.browser, pytest.mark.slow]
+# chromium (the conftest fixture) and playwright: a skip outside CI, a failure in CI (see tests/conftest.py)
+pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.requires("playwright.sync_api")]
 
 
 
@@ -45,9 +45,9 @@ def _loopback_only(page: Any, blocked: list[str]) -> None:
     page.route("**/*", handle)
 
 
-def _launch(pw: Any, profile: Path) -> Any:
+def _launch(pw: Any, chromium: Path, profile: Path) -> Any:
     return pw.chromium.launch_persistent_context(
-        str(profile), executable_path=str(CHROMIUM), headless=True, args=FLAGS, viewport={"width": 1400, "height": 860}
+        str(profile), executable_path=str(chromium), headless=True, args=FLAGS, viewport={"width": 1400, "height": 860}
     )
 
 
@@ -67,15 +67,14 @@ def _panel(page: Any) -> dict[str, str]:
     return {i: page.text_content(f"#{i}") for i in ids}
 
 
-def test_viewer_drag_start_case3_watch_and_end(tmp_path: Path) -> None:
-    if not CHROMIUM.exists():
-        pytest.skip("Debian chromium missing: `make browser` installs it")
-    sync_api = pytest.importorskip("playwright.sync_api")
+def test_viewer_drag_start_case3_watch_and_end(tmp_path: Path, chromium: Path) -> None:
+    from playwright import sync_api
+
     settings = ServerSettings(port=0, data_dir=tmp_path / "data", pace=60.0)
     ARTIFACTS.mkdir(exist_ok=True)
     shot = ARTIFACTS / "viewer_e2e.png"
     with serve_in_thread(settings, live_factory=None) as base, sync_api.sync_playwright() as pw:
-        browser = _launch(pw, tmp_path / "chromium-profile")
+        browser = _launch(pw, chromium, tmp_path / "chromium-profile")
         try:
             page = browser.pages[0] if browser.pages else browser.new_page()
             blocked: list[str] = []
@@ -135,16 +134,15 @@ def test_viewer_drag_start_case3_watch_and_end(tmp_path: Path) -> None:
     assert shot.stat().st_size > 10_000
 
 
-def test_viewer_upload_and_map_mode_offline(tmp_path: Path) -> None:
+def test_viewer_upload_and_map_mode_offline(tmp_path: Path, chromium: Path) -> None:
     """Upload a scenario file, tick the map (tiles unreachable: blocked here), run it: the scene is still drawn."""
-    if not CHROMIUM.exists():
-        pytest.skip("Debian chromium missing: `make browser` installs it")
-    sync_api = pytest.importorskip("playwright.sync_api")
+    from playwright import sync_api
+
     from shipsim.resources import resolve
 
     settings = ServerSettings(port=0, data_dir=tmp_path / "data", pace=200.0)
     with serve_in_thread(settings) as base, sync_api.sync_playwright() as pw:
-        browser = _launch(pw, tmp_path / "chromium-profile")
+        browser = _launch(pw, chromium, tmp_path / "chromium-profile")
         try:
             page = browser.pages[0] if browser.pages else browser.new_page()
             blocked: list[str] = []
@@ -196,16 +194,15 @@ _CANVAS_FITS = """() => {
 }"""
 
 
-def test_viewer_canvas_follows_its_box_when_the_toolbar_wraps(tmp_path: Path) -> None:
+def test_viewer_canvas_follows_its_box_when_the_toolbar_wraps(tmp_path: Path, chromium: Path) -> None:
     """The scene's backing store must match its CSS box, or the browser stretches the drawing (the hull is no
     longer to scale) and clicks land off the drawn waypoints.  A status message long enough to wrap the toolbar
     changes the box without any window resize.  Oracle: the canvas size contract (backing = CSS size x dpr)."""
-    if not CHROMIUM.exists():
-        pytest.skip("Debian chromium missing: `make browser` installs it")
-    sync_api = pytest.importorskip("playwright.sync_api")
+    from playwright import sync_api
+
     settings = ServerSettings(port=0, data_dir=tmp_path / "data")
     with serve_in_thread(settings) as base, sync_api.sync_playwright() as pw:
-        browser = _launch(pw, tmp_path / "chromium-profile")
+        browser = _launch(pw, chromium, tmp_path / "chromium-profile")
         try:
             page = browser.pages[0] if browser.pages else browser.new_page()
             _loopback_only(page, [])

@@ -1,8 +1,8 @@
 """Scenario model and loader: vessel, environment, initial state, waypoints, radii, autopilot, seed, limits.
 
-Scenario files are TOML (see ``cases/case01.toml``); unknown keys are rejected.  Units are SI; angles in
-radians except keys ending in ``_deg``.  Positions are metres in the earth frame (x east, y north) and the
-waypoints do not include the start point, which the guidance adds as waypoint 0.
+Scenario files are TOML (see ``src/shipsim/data/cases/case01.toml``); unknown keys are rejected.  Units are SI;
+angles in radians except keys ending in ``_deg``.  Positions are metres in the earth frame (x east, y north) and
+the waypoints do not include the start point, which the guidance adds as waypoint 0.
 """
 
 from __future__ import annotations

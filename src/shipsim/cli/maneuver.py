@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any
@@ -14,6 +13,7 @@ from rich.table import Table
 
 from shipsim.cli.output import fail
 from shipsim.errors import ShipsimError
+from shipsim.jsonsafe import json_safe
 
 VesselOpt = Annotated[str, typer.Option("--vessel", help="built-in vessel (tanker_l186, kvlcc2) or TOML path")]
 EnvOpt = Annotated[str, typer.Option("--environment", help="built-in environment or TOML path")]
@@ -23,18 +23,6 @@ PlotOpt = Annotated[
     typer.Option("--plot", help="trajectory PNG path (default out/<manoeuvre>_<vessel>.png; none with --json)"),
 ]
 SpeedOpt = Annotated[float | None, typer.Option("--speed-kn", help="approach speed, kn (default: service speed)")]
-
-
-def _clean(d: dict[str, Any]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for k, v in d.items():
-        if isinstance(v, float) and not math.isfinite(v):
-            out[k] = None
-        elif isinstance(v, float):
-            out[k] = float(v)
-        else:
-            out[k] = v
-    return out
 
 
 def _table(title: str, rows: list[tuple[str, str]]) -> None:
@@ -81,7 +69,7 @@ def _report(res: Any, kind: str, vessel: Any, title: str, as_json: bool, plot: P
     """Print a manoeuvre's result: only the JSON object (and the plot if asked), or the table and the plot
     (by default at out/KIND_VESSEL.png)."""
     if as_json:
-        typer.echo(json.dumps(_clean(res.to_dict())))
+        typer.echo(json.dumps(json_safe(res.to_dict())))
         if plot is not None:
             _plot(res.track, title, plot, vessel.L_pp, zigzag=zigzag)
         return

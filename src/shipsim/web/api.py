@@ -22,11 +22,12 @@ import pandas as pd
 from fastapi import APIRouter, Depends, HTTPException, Query, Request
 from fastapi.responses import FileResponse, JSONResponse, Response
 
+from shipsim.jsonsafe import json_safe
 from shipsim.plots import FIGURES
 from shipsim.web import catalog
 from shipsim.web.context import ServerContext, ctx
 from shipsim.web.errors import FieldError
-from shipsim.web.runner import RunHandle, ServerBusyError, clean
+from shipsim.web.runner import RunHandle, ServerBusyError
 from shipsim.web.schemas import RunCreate
 from shipsim.web.store import RunRecord
 
@@ -72,7 +73,7 @@ def run_view(c: ServerContext, rec: RunRecord) -> dict[str, Any]:
     out["plots"] = _plots(c, rec.id)
     out["plots_pending"] = bool(h is not None and h.plots_pending)
     out["files"] = sorted(p.name for p in d.iterdir() if p.is_file()) if d.is_dir() else []
-    return clean(out)  # type: ignore[no-any-return]
+    return json_safe(out)  # type: ignore[no-any-return]
 
 
 # ---- runs ------------------------------------------------------------------------------------------
@@ -106,7 +107,7 @@ def list_runs(c: ServerContext = Depends(ctx), limit: int = Query(200, ge=1, le=
         h = c.manager.get(rec.id)
         if h is not None and h.active:
             s.update(status=h.status, progress=h.progress)
-        out.append(clean(s))
+        out.append(json_safe(s))
     return out
 
 

@@ -6,7 +6,6 @@ import contextlib
 import logging
 import threading
 from collections.abc import AsyncIterator
-from typing import Any
 
 from fastapi import FastAPI
 from fastapi.exceptions import RequestValidationError
@@ -81,7 +80,3 @@ def create_app(
     app.add_middleware(BrowserGuardMiddleware, loopback_only=not settings.token)  # outermost
     return app
 
-
-def shutdown_app(app: Any) -> None:
-    """Stop the runs of an app built by :func:`create_app` (what its lifespan does at exit)."""
-    app.state.ctx.manager.shutdown()

@@ -16,10 +16,11 @@ from fastapi import APIRouter, Depends, Request, WebSocket, WebSocketDisconnect
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
 from pydantic import ValidationError
 
+from shipsim.jsonsafe import json_safe
 from shipsim.scenario import Waypoint
 from shipsim.web.context import ServerContext, ctx
 from shipsim.web.errors import from_pydantic
-from shipsim.web.runner import TRACK_SPACING_S, clean
+from shipsim.web.runner import TRACK_SPACING_S
 from shipsim.web.schemas import GuiWaypoints
 from shipsim.web.security import TOKEN_COOKIE
 
@@ -37,7 +38,7 @@ def _stored_history(c: ServerContext, run_id: str) -> dict[str, list[Any]]:
     if len(df) > 1:
         dt = float(df["time"].iloc[1] - df["time"].iloc[0]) or 0.1
         df = df.iloc[:: max(1, round(TRACK_SPACING_S / dt))]
-    return {k: clean(df[k].tolist()) for k in _HISTORY_COLS}
+    return {k: json_safe(df[k].tolist()) for k in _HISTORY_COLS}
 
 
 @router.websocket("/ws/runs/{run_id}")
@@ -56,7 +57,7 @@ async def run_socket(ws: WebSocket, run_id: str) -> None:
     try:
         hello: dict[str, Any] = {"type": "hello", "run": rec.summary(), "scenario": rec.scenario}
         if h is not None and h.active:
-            hello["history"] = clean(h.history_copy())
+            hello["history"] = json_safe(h.history_copy())
             hello["snapshot"] = h.snapshot
             hello["run"].update(status=h.status, progress=h.progress)
         else:  # ended: the stored time series (a fast-time run may have published only once or twice)

@@ -16,6 +16,7 @@ from fastapi.responses import JSONResponse
 from pydantic import ValidationError
 
 from shipsim.scenario import InitialState, Scenario, Waypoint
+from shipsim.status import RunStatus
 from shipsim.web import catalog
 from shipsim.web.context import ServerContext, ctx
 from shipsim.web.errors import FieldError, from_pydantic
@@ -144,7 +145,7 @@ def start(
     if not handle.ready.wait(c.settings.start_timeout_s):
         c.manager.stop(handle.id)  # the answer says it failed: it must not start later (queued or slow to build)
         return _answer(False, 504, run_id=handle.id)
-    if handle.status == "error":
+    if handle.status is RunStatus.ERROR:
         return _answer(False, 500, run_id=handle.id, error=handle.error)
     return _answer(True, run_id=handle.id)
 

@@ -5,6 +5,7 @@ seconds per wall-clock second: the worker sleeps between chunks).  After each ch
 snapshot to the WebSocket subscribers (at most ``snapshot_hz`` times a wall second) and, once a second, the
 progress to the database.  At most ``max_parallel`` runs advance at once; the others wait as ``queued``.
 When the server stops, active runs end as ``interrupted`` with what they computed written to their folder.
+A finished run's figures and bag are drawn and written by :mod:`shipsim.web.artifacts` in a helper process.
 """
 
 from __future__ import annotations
@@ -12,44 +13,23 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import json
-import math
 import threading
 import time
 import traceback
 import uuid
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from enum import Enum
 from typing import Any, Protocol
 
-import numpy as np
-
+from shipsim.jsonsafe import json_safe
 from shipsim.scenario import Scenario
+from shipsim.status import RunStatus
+from shipsim.web.artifacts import write_plots, write_run_bag
 from shipsim.web.store import RunStore
 
 _WRITE_LOCK = threading.Lock()
 """Result files are written one run at a time."""
 
-
-def write_plots(run_dir: str) -> list[str]:
-    """Draw a run's figure set from its stored files (runs in the plotting process, not the server's).
-
-    Reads ``metrics.json`` (the scenario) and ``timeseries.parquet`` written by ``RunResult.write``.
-    """
-    from pathlib import Path
-
-    import pandas as pd
-
-    from shipsim import plots
-    from shipsim.scenario import Scenario
-    from shipsim.vessel import load_vessel
-
-    d = Path(run_dir)
-    scenario = Scenario.model_validate(json.loads((d / "metrics.json").read_text())["scenario"])
-    ts = pd.read_parquet(d / "timeseries.parquet")
-    outline = load_vessel(scenario.vessel).hull_outline(60)
-    files = plots.write_figures(ts, scenario.waypoint_array(), scenario.R_w, scenario.R_w_final, outline, d)
-    return [str(f) for f in files]
 
 KEEP_ENDED = 32
 """Ended runs whose handles stay in memory (the rest are served from the database and their folders)."""
@@ -61,40 +41,6 @@ class ServerBusyError(RuntimeError):
 
 TRACK_SPACING_S = 1.0
 """Simulated seconds between stored track/plot samples a viewer gets when it connects mid-run."""
-
-
-def write_run_bag(run_dir: str) -> str:
-    """Write ``<run_dir>/bag`` (rosbag2, MCAP) from a run's stored files with ``shipsim.record.write_bag``.
-
-    Runs in the helper process.  The bag is written under ``bag.partial/`` and moved, so a half-written bag is
-    never served.
-    """
-    import shutil
-    from pathlib import Path
-
-    import pandas as pd
-
-    from shipsim.record import write_bag
-    from shipsim.results import RunResult, RunStatus
-    from shipsim.scenario import Scenario
-
-    d = Path(run_dir)
-    meta = json.loads((d / "metrics.json").read_text())
-    scenario = Scenario.model_validate(meta["scenario"])
-    try:
-        status = RunStatus(meta.get("status"))
-    except ValueError:  # interrupted: not one of the run loop's own statuses
-        status = RunStatus.STOPPED
-    result = RunResult(scenario=scenario, seed=int(meta.get("seed") or 0), status=status, metrics={},
-                       timeseries=pd.read_parquet(d / "timeseries.parquet"))
-    # rosbag2 names the storage file after its folder: write <tmp>/bag (so bag/bag.mcap), then move it in place
-    tmp = d / "bag.partial"
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir()
-    write_bag(result, tmp / "bag")
-    (tmp / "bag").rename(d / "bag")
-    tmp.rmdir()
-    return str(d / "bag")
 
 
 class LiveRunLike(Protocol):
@@ -116,27 +62,6 @@ def default_live_factory(scenario: Scenario, seed: int | None) -> LiveRunLike:
     from shipsim.run import LiveRun
 
     return LiveRun(scenario, seed=seed)  # type: ignore[no-any-return]
-
-
-def clean(value: Any) -> Any:
-    """JSON-safe copy: numpy scalars -> Python numbers, enums -> their value, NaN/inf -> None."""
-    if isinstance(value, Enum):
-        return clean(value.value)
-    if isinstance(value, dict):
-        return {str(k): clean(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [clean(v) for v in value]
-    if value is None or isinstance(value, bool | str):
-        return value
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, bool | int):
-        return value
-    try:
-        f = float(value)
-    except (TypeError, ValueError):
-        return str(value)
-    return f if math.isfinite(f) else None
 
 
 @dataclass
@@ -164,7 +89,7 @@ class RunHandle:
     pace: float
     source: str
     seed: int | None
-    status: str = "queued"
+    status: RunStatus = RunStatus.QUEUED
     error: str | None = None
     progress: float = 0.0
     snapshot: dict[str, Any] | None = None
@@ -377,23 +302,24 @@ class RunManager:
                 if h.stop_requested.is_set() or h.interrupt.is_set():
                     break
             if not acquired:
-                self._set(h, status="interrupted" if h.interrupt.is_set() else "stopped", progress=1.0)
+                self._set(h, status=RunStatus.INTERRUPTED if h.interrupt.is_set() else RunStatus.STOPPED,
+                          progress=1.0)
                 h.final = {"type": "end", "status": h.status, "error": None}
                 return
-            self._set(h, status="starting")
+            self._set(h, status=RunStatus.STARTING)
             try:
                 live = self._factory(h.scenario, h.seed)
             except Exception as exc:  # the scenario could not be built into a run
-                self._set(h, status="error", error=f"{type(exc).__name__}: {exc}", progress=1.0)
+                self._set(h, status=RunStatus.ERROR, error=f"{type(exc).__name__}: {exc}", progress=1.0)
                 h.ready.set()
-                h.final = {"type": "end", "status": "error", "error": h.error}
+                h.final = {"type": "end", "status": RunStatus.ERROR, "error": h.error}
                 return
-            self._set(h, status="running")
+            self._set(h, status=RunStatus.RUNNING)
             h.ready.set()
             self._drive(h, live)
         except Exception as exc:  # pragma: no cover - a bug in the run loop must not kill the server
-            self._set(h, status="error", error=f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}")
-            h.final = {"type": "end", "status": "error", "error": h.error}
+            self._set(h, status=RunStatus.ERROR, error=f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}")
+            h.final = {"type": "end", "status": RunStatus.ERROR, "error": h.error}
         finally:
             if acquired:
                 self._slots.release()
@@ -424,7 +350,7 @@ class RunManager:
                 if h.pace <= 0:  # fast time: keep each chunk near 20 ms so others get the GIL
                     spent = time.monotonic() - t_chunk
                     n = int(min(20000, max(10, n * (0.02 / spent if spent > 1e-4 else 2.0))))
-            snap = clean(live.snapshot())
+            snap = json_safe(live.snapshot())
             h.snapshot = snap
             h.progress = float(live.progress)
             h.record(snap)
@@ -448,11 +374,12 @@ class RunManager:
 
     def _finish(self, h: RunHandle, live: LiveRunLike, interrupted: bool) -> None:
         result = live.result()
-        summary = clean(result.to_json_dict())
-        metrics = clean(dict(getattr(result, "metrics", {}) or {}))
+        summary = json_safe(result.to_json_dict())
+        metrics = json_safe(dict(getattr(result, "metrics", {}) or {}))
         metrics.update(summary)
-        status = "interrupted" if interrupted else str(clean(getattr(result, "status", summary.get("status"))))
-        metrics["status"] = status
+        status = RunStatus.INTERRUPTED if interrupted else RunStatus(
+            json_safe(getattr(result, "status", summary.get("status"))))
+        metrics["status"] = status.value
         error = None
         run_dir = self.store.run_dir(h.id)
         try:
@@ -464,7 +391,7 @@ class RunManager:
             if interrupted:  # the run loop still says "running": the file says what happened
                 meta_path = run_dir / "metrics.json"
                 meta = json.loads(meta_path.read_text())
-                meta["status"] = "interrupted"
+                meta["status"] = RunStatus.INTERRUPTED.value
                 meta_path.write_text(json.dumps(meta, indent=2) + "\n")
             else:
                 self._plot_later(h, run_dir)

@@ -15,8 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-ACTIVE_STATES = ("queued", "starting", "running")
-"""Statuses of a run that has not ended; a server stop turns them into ``interrupted``."""
+from shipsim.status import ACTIVE_STATUSES, RunStatus
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS runs (
@@ -45,7 +44,7 @@ class RunRecord:
     created: float
     updated: float
     source: str
-    status: str
+    status: RunStatus
     progress: float
     pace: float
     seed: int | None
@@ -99,8 +98,8 @@ class RunStore:
         with self._lock:
             self._db.execute(
                 "INSERT INTO runs (id, created, updated, source, status, pace, seed, scenario) "
-                "VALUES (?, ?, ?, ?, 'queued', ?, ?, ?)",
-                (run_id, now, now, source, pace, seed, json.dumps(scenario)),
+                "VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+                (run_id, now, now, source, RunStatus.QUEUED.value, pace, seed, json.dumps(scenario)),
             )
 
     def update(self, run_id: str, **fields: Any) -> None:
@@ -124,7 +123,7 @@ class RunStore:
             created=row["created"],
             updated=row["updated"],
             source=row["source"],
-            status=row["status"],
+            status=RunStatus(row["status"]),
             progress=row["progress"],
             pace=row["pace"],
             seed=row["seed"],
@@ -154,13 +153,14 @@ class RunStore:
         return cur.rowcount > 0
 
     def mark_interrupted(self) -> int:
-        """Turn every run left active (by a stop or a crash) into ``interrupted``; returns how many."""
-        marks = ",".join("?" for _ in ACTIVE_STATES)
+        """Turn every run left active (by a stop or a crash; :data:`~shipsim.status.ACTIVE_STATUSES`) into
+        ``interrupted``; returns how many."""
+        marks = ",".join("?" for _ in ACTIVE_STATUSES)
         with self._lock:
             cur = self._db.execute(
-                f"UPDATE runs SET status = 'interrupted', updated = ?, "
+                f"UPDATE runs SET status = ?, updated = ?, "
                 f"error = COALESCE(error, 'the server stopped while the run was active') "
                 f"WHERE status IN ({marks})",
-                (time.time(), *ACTIVE_STATES),
+                (RunStatus.INTERRUPTED.value, time.time(), *ACTIVE_STATUSES),
             )
         return cur.rowcount

@@ -1,8 +1,8 @@
 """Scenario model and loader: vessel, environment, initial state, waypoints, radii, autopilot, seed, limits.
 
-Scenario files are TOML (see ``cases/case01.toml``); unknown keys are rejected.  Units are SI; angles in
-radians except keys ending in ``_deg``.  Positions are metres in the earth frame (x east, y north) and the
-waypoints do not include the start point, which the guidance adds as waypoint 0.
+Scenario files are TOML (see ``src/shipsim/data/cases/case01.toml``); unknown keys are rejected.  Units are SI;
+angles in radians except keys ending in ``_deg``.  Positions are metres in the earth frame (x east, y north) and
+the waypoints do not include the start point, which the guidance adds as waypoint 0.
 """
 
 from __future__ import annotations
@@ -136,8 +136,11 @@ def load_scenario(name_or_path: str | os.PathLike[str]) -> Scenario:
 
 
 def builtin_cases() -> list[str]:
-    """Names of the built-in cases (``case01`` ... ``case11``)."""
-    return resources.builtin_names("cases")
+    """Names of the built-in cases (``case01`` ... ``case11``).
+
+    Raises :class:`ConfigError` naming the folders searched when there are none (a broken install).
+    """
+    return resources.builtin_names("cases", required=True)
 
 
 def case_scenario(n: int) -> Scenario:

@@ -11,11 +11,14 @@ import pytest
 
 from shipsim.conventions import wrap_pi
 from shipsim.environment import environment_from_dict, load_environment
-from shipsim.environment.waves import W_K, W_OMEGA, jonswap
+from shipsim.environment.params import EnvironmentParams
+from shipsim.environment.waves import jonswap
 from shipsim.errors import InputError, SimulationDivergedError
-from shipsim.simulator import NEP, SimStatus, Simulator, advance, observe, simulate
-from shipsim.state import NSTATE, ShipState
+from shipsim.simulator import PlantParams, Simulator, advance, observe, simulate
+from shipsim.state import MOTION_FIELDS, STATE_DTYPE, STATE_FIELDS, ShipState
+from shipsim.status import CODES, RunStatus
 from shipsim.vessel import load_vessel
+from shipsim.vessel.params import VesselParams
 
 TANKER = load_vessel("tanker_l186")
 KVLCC2 = load_vessel("kvlcc2")
@@ -23,9 +26,14 @@ CALM = load_environment("calm")
 MAIN = load_environment("main")
 
 
+def _table(records: np.ndarray, fields: tuple[str, ...]) -> np.ndarray:
+    """Records as a float64[n, len(fields)] table, columns in the order of ``fields``."""
+    return np.column_stack([records[f] for f in fields])
+
+
 def _steps(sim: Simulator, n: int, rudder: float, prop: float) -> np.ndarray:
     lf, _ = sim.run(np.full(n, rudder), np.full(n, prop))
-    assert sim.status is SimStatus.OK
+    assert sim.status is RunStatus.RUNNING
     return lf
 
 
@@ -40,12 +48,12 @@ def test_steady_speed_is_the_thrust_resistance_balance(rev_s: float) -> None:
     sim = Simulator(TANKER, CALM, record=False)
     sim.reset(ShipState(u=0.7 * u_ss, propeller=rev_s))
     lf = _steps(sim, 60000, 0.0, rev_s)
-    assert lf[-1, 3] == pytest.approx(u_ss, rel=1e-5)
-    assert np.all(lf[:, 4] == 0.0) and np.all(lf[:, 5] == 0.0)  # no sway, no yaw on a symmetric straight run
+    assert lf["u"][-1] == pytest.approx(u_ss, rel=1e-5)
+    assert np.all(lf["v"] == 0.0) and np.all(lf["r"] == 0.0)  # no sway, no yaw on a symmetric straight run
     # started at the balance it stays there to rounding
     sim.reset(ShipState(u=u_ss, propeller=rev_s))
     lf = _steps(sim, 1000, 0.0, rev_s)
-    assert np.max(np.abs(lf[:, 3] - u_ss)) < 1e-9
+    assert np.max(np.abs(lf["u"] - u_ss)) < 1e-9
 
 
 def test_ship_without_propulsion_drifts_with_the_current() -> None:
@@ -60,9 +68,9 @@ def test_ship_without_propulsion_drifts_with_the_current() -> None:
         sim.reset(ShipState(x=10.0, y=-5.0, theta=theta, u=u, v=v))
         lf = _steps(sim, 10000, 0.0, 0.0)
         t = 1000.0
-        assert lf[-1, 0] == pytest.approx(10.0 + vc[0] * t, abs=1e-6)
-        assert lf[-1, 1] == pytest.approx(-5.0 + vc[1] * t, abs=1e-6)
-        assert lf[-1, 2] == pytest.approx(theta, abs=1e-12)
+        assert lf["x"][-1] == pytest.approx(10.0 + vc[0] * t, abs=1e-6)
+        assert lf["y"][-1] == pytest.approx(-5.0 + vc[1] * t, abs=1e-6)
+        assert lf["theta"][-1] == pytest.approx(theta, abs=1e-12)
 
 
 def test_a_manoeuvre_in_current_is_the_calm_one_carried_by_the_current() -> None:
@@ -82,9 +90,9 @@ def test_a_manoeuvre_in_current_is_the_calm_one_carried_by_the_current() -> None
     sim.reset(ShipState(theta=theta0, u=u0 + uc, v=vcb, propeller=n))
     lf = _steps(sim, 3000, math.radians(35), n)
     t = np.arange(3001) * 0.1
-    assert np.max(np.abs(lf[:, 0] - vc[0] * t - lf_calm[:, 0])) < 1e-6
-    assert np.max(np.abs(lf[:, 1] - vc[1] * t - lf_calm[:, 1])) < 1e-6
-    assert np.max(np.abs(np.array([wrap_pi(a) for a in lf[:, 2] - lf_calm[:, 2]]))) < 1e-9
+    assert np.max(np.abs(lf["x"] - vc[0] * t - lf_calm["x"])) < 1e-6
+    assert np.max(np.abs(lf["y"] - vc[1] * t - lf_calm["y"])) < 1e-6
+    assert np.max(np.abs(np.array([wrap_pi(a) for a in lf["theta"] - lf_calm["theta"]]))) < 1e-9
 
 
 # ------------------------------------------------------------------ signs
@@ -110,12 +118,12 @@ def test_wind_and_drift_push_downwind() -> None:
                 environment_from_dict({"waves": {"height": 3.0, "period": 10.0, "toward_deg": 90.0}})):
         sim = Simulator(TANKER, env, record=False)
         lf = _steps(sim, 600, 0.0, 0.0)
-        assert lf[-1, 4] > 0.0 and lf[-1, 1] > 0.0
+        assert lf["v"][-1] > 0.0 and lf["y"][-1] > 0.0
     # a head wind slows the ship below its calm-water speed
     n = TANKER.self_propulsion_rev_s(TANKER.service_speed)
     head = Simulator(TANKER, environment_from_dict({"wind": {"speed": 20.0, "toward_deg": 180.0}}), record=False)
     head.reset(ShipState(u=TANKER.service_speed, propeller=n))
-    assert _steps(head, 600, 0.0, n)[-1, 3] < TANKER.service_speed - 0.01
+    assert _steps(head, 600, 0.0, n)["u"][-1] < TANKER.service_speed - 0.01
 
 
 def test_wind_loads_vanish_continuously_with_the_wind() -> None:
@@ -131,12 +139,12 @@ def test_wind_loads_vanish_continuously_with_the_wind() -> None:
         sim = Simulator(TANKER, env, record=False)
         sim.reset(ShipState(u=0.99 * u_calm, propeller=n))
         lf = _steps(sim, 30000, 0.0, n)
-        assert lf[-1, 3] == pytest.approx(u_calm, rel=1e-6)
+        assert lf["u"][-1] == pytest.approx(u_calm, rel=1e-6)
     # a following wind at the ship's speed: no apparent wind, so the still-air drag in X_|u|u is given back
     env = environment_from_dict({"wind": {"speed": u_calm, "toward_deg": 0.0}})
     sim = Simulator(TANKER, env, record=False)
     sim.reset(ShipState(u=u_calm, propeller=n))
-    assert _steps(sim, 3000, 0.0, n)[-1, 3] > u_calm + 0.01
+    assert _steps(sim, 3000, 0.0, n)["u"][-1] > u_calm + 0.01
 
 
 def test_actuator_saturation_and_rate_limits() -> None:
@@ -166,9 +174,9 @@ def test_wave_motion_peaks_at_the_encounter_frequency() -> None:
     _steps(sim, 20000, 0.0, n)  # settle the speed under the mean drift
     m = 2**15
     lf, obs = sim.run(np.zeros(m), np.full(m, n))
-    assert sim.status is SimStatus.OK
-    wf = obs[:, 0] - lf[:, 0]
-    U = float(np.mean(lf[:, 3]))
+    assert sim.status is RunStatus.RUNNING
+    wf = obs["x"] - lf["x"]
+    U = float(np.mean(lf["u"]))
     spec = np.abs(np.fft.rfft((wf - wf.mean()) * np.hanning(wf.size))) ** 2
     we = 2 * np.pi * np.fft.rfftfreq(wf.size, d=0.1)
     we_peak = float(we[np.argmax(spec)])
@@ -180,8 +188,8 @@ def test_wave_motion_peaks_at_the_encounter_frequency() -> None:
     assert we_peak == pytest.approx(expected, abs=0.02)
     assert we_peak - w_star > 0.1  # visibly Doppler-shifted (by 0.2 rad/s here) above the wave frequency
     # and the components do follow deep-water dispersion
-    _, _, waves = sim.kernel_args()
-    assert np.allclose(waves[:, W_K], waves[:, W_OMEGA] ** 2 / 9.80665)
+    waves = sim.params.environment.waves
+    assert np.allclose(waves.k, waves.omega ** 2 / 9.80665)
 
 
 def test_calm_reported_state_is_the_lf_state() -> None:
@@ -200,10 +208,10 @@ def test_wave_motion_is_small_and_bounded() -> None:
     sim = Simulator(TANKER, MAIN, record=False)
     sim.reset(ShipState(theta=1.2, u=4.0, propeller=n))
     lf, obs = sim.run(np.zeros(3000), np.full(3000, n))
-    assert np.max(np.abs(obs[:, 0] - lf[:, 0])) < 2.0
-    assert np.max(np.abs(obs[:, 1] - lf[:, 1])) < 2.0
-    assert np.max(np.abs([wrap_pi(a) for a in obs[:, 2] - lf[:, 2]])) < math.radians(1.0)
-    assert np.max(np.abs(obs[:, 0] - lf[:, 0])) > 0.05  # and it is there
+    assert np.max(np.abs(obs["x"] - lf["x"])) < 2.0
+    assert np.max(np.abs(obs["y"] - lf["y"])) < 2.0
+    assert np.max(np.abs([wrap_pi(a) for a in obs["theta"] - lf["theta"]])) < math.radians(1.0)
+    assert np.max(np.abs(obs["x"] - lf["x"])) > 0.05  # and it is there
 
 
 # ------------------------------------------------------------------ determinism, one implementation
@@ -235,35 +243,40 @@ def test_step_and_simulate_are_one_implementation() -> None:
     b = Simulator(TANKER, MAIN, seed=2, record=False)
     b.reset(ShipState(theta=0.4, u=3.0, propeller=1.0))
     lf, obs = b.run(rud, prop)
-    lf_a = np.array([s_.as_array() for s_ in a.lf_history])
+    lf_a = np.array([[getattr(s_, f) for f in STATE_FIELDS] for s_ in a.lf_history])
     obs_a = np.array([(s_.x, s_.y, s_.theta, s_.u, s_.v, s_.r) for s_ in a.history])
-    assert np.array_equal(lf_a, lf)
-    assert np.array_equal(obs_a, obs)
+    assert np.array_equal(lf_a, _table(lf, STATE_FIELDS))
+    assert np.array_equal(obs_a, _table(obs, MOTION_FIELDS))
     assert a.time == pytest.approx(n * 0.1)
 
 
 @numba.njit
-def _user_loop(x: np.ndarray, vp: np.ndarray, ep: np.ndarray, waves: np.ndarray, n: int, out: np.ndarray) -> int:
+def _user_loop(x: np.void, vp: VesselParams, ep: EnvironmentParams, n: int, out: np.ndarray) -> int:
     for i in range(n):
-        code = advance(x, i * 0.1, 0.1, 0.1, 1.0, vp, ep, waves)
-        if code != 0:
+        code = advance(x, 0.1, 0.1, 1.0, vp, ep)
+        if code != CODES.running:
             return code
-        observe(x, (i + 1) * 0.1, vp, ep, waves, out)
-    return 0
+        observe(x, (i + 1) * 0.1, vp, ep, out)
+    return CODES.running
 
 
 def test_kernels_compose_inside_a_user_njit_loop() -> None:
     """The lead's closed loop calls advance/observe from its own compiled loop: same result as Simulator.step."""
     sim = Simulator(TANKER, MAIN, seed=1)
-    vp, ep, waves = sim.kernel_args()
-    assert vp.dtype == ep.dtype == waves.dtype == np.float64 and ep.shape == (NEP,) and waves.ndim == 2
+    params = sim.params
+    assert isinstance(params, PlantParams)
+    vp, ep = params.vessel, params.environment
+    assert isinstance(vp, VesselParams) and isinstance(ep, EnvironmentParams)
+    assert ep.waves.omega.dtype == ep.waves.sinc.dtype == np.float64 and ep.waves.omega.size > 0
+    assert ep.waves.sinc.ndim == 2
     sim.reset(ShipState(u=3.0, propeller=1.0))
-    x = sim.lf_state.as_array()
+    rec = sim.lf_state.to_record()
+    assert rec.dtype == STATE_DTYPE and rec.shape == (1,)
     out = np.zeros(6)
-    assert _user_loop(x, vp, ep, waves, 100, out) == 0
+    assert _user_loop(rec[0], vp, ep, 100, out) == CODES.running
     for _ in range(100):
         s = sim.step(0.1, 1.0)
-    assert np.array_equal(x, sim.lf_state.as_array())
+    assert np.array_equal(_table(rec, STATE_FIELDS), _table(sim.lf_state.to_record(), STATE_FIELDS))
     assert tuple(out) == (s.x, s.y, s.theta, s.u, s.v, s.r)
 
 
@@ -298,36 +311,36 @@ def test_bad_commands_and_arguments_raise_input_error() -> None:
 
 
 def test_divergence_stops_with_status_and_keeps_history() -> None:
-    """Speeds beyond the physical bound stop the run: status DIVERGED_BOUNDS, the states so far kept."""
+    """Speeds beyond the physical bound stop the run: status diverged, the states so far kept."""
     sim = Simulator(TANKER, CALM)
     sim.reset(ShipState(u=5.0, propeller=1.0))
     for _ in range(5):
         sim.step(0.0, 1.0)
     good = sim.lf_state
     sim.set_lf_state(ShipState(x=good.x, u=500.0, propeller=1.0))
-    with pytest.raises(SimulationDivergedError, match="DIVERGED_BOUNDS"):
+    with pytest.raises(SimulationDivergedError, match=r"status diverged: .*left the physical bounds"):
         sim.step(0.0, 1.0)
-    assert sim.status is SimStatus.DIVERGED_BOUNDS
+    assert sim.status is RunStatus.DIVERGED
     assert len(sim.history) == 6 and sim.history[-1].time == pytest.approx(0.5)
     assert sim.lf_state.u == 500.0  # the state before the failing step is kept, not overwritten
     with pytest.raises(SimulationDivergedError, match="call reset"):
         sim.step(0.0, 1.0)
     sim.reset()
-    assert sim.status is SimStatus.OK
+    assert sim.status is RunStatus.RUNNING
 
 
 def test_advance_reports_nan_and_leaves_the_state() -> None:
     sim = Simulator(TANKER, CALM)
-    vp, ep, waves = sim.kernel_args()
-    x = np.zeros(NSTATE)
-    x[3] = float("nan")
+    vp, ep = sim.params
+    x = np.zeros(1, STATE_DTYPE)
+    x["u"] = float("nan")
     before = x.copy()
-    assert advance(x, 0.0, 0.1, 0.0, 1.0, vp, ep, waves) == SimStatus.DIVERGED_NAN
-    assert np.array_equal(x, before, equal_nan=True)
-    lf = np.full((4, NSTATE), np.nan)
+    assert advance(x[0], 0.1, 0.0, 1.0, vp, ep) == CODES.diverged
+    assert np.array_equal(_table(x, STATE_FIELDS), _table(before, STATE_FIELDS), equal_nan=True)
+    lf = np.full((4, len(STATE_FIELDS)), np.nan).view(STATE_DTYPE)[:, 0]
     obs = np.full((4, 6), np.nan)
-    done, code = simulate(x, 0.0, 0.1, np.zeros(3), np.ones(3), vp, ep, waves, lf, obs)
-    assert (done, code) == (0, 1)
+    done, code = simulate(x[0], 0.0, 0.1, np.zeros(3), np.ones(3), vp, ep, lf, obs)
+    assert (done, code) == (0, CODES.diverged)
 
 
 def test_going_astern_is_damped_and_bounded() -> None:
@@ -336,11 +349,11 @@ def test_going_astern_is_damped_and_bounded() -> None:
     sim = Simulator(TANKER, CALM, record=False)
     sim.reset(ShipState(u=-2.0))
     lf = _steps(sim, 6000, 0.0, 0.0)
-    assert np.all(np.diff(lf[:, 3]) >= 0.0) and -2.0 < lf[-1, 3] < 0.0
+    assert np.all(np.diff(lf["u"]) >= 0.0) and -2.0 < lf["u"][-1] < 0.0
     sim.reset(ShipState())
     lf = _steps(sim, 36000, 0.0, TANKER.propeller.min_rev_s)
-    assert -10.0 < lf[-1, 3] < -1.0
-    assert abs(lf[-1, 3] - lf[-600, 3]) < 1e-3  # steady
+    assert -10.0 < lf["u"][-1] < -1.0
+    assert abs(lf["u"][-1] - lf["u"][-600]) < 1e-3  # steady
 
 
 @pytest.mark.parametrize("env_name", ["main", "case11"])
@@ -354,5 +367,5 @@ def test_random_commands_never_diverge(env_name: str) -> None:
     rc = np.repeat(rng.uniform(-0.7, 0.7, n // 600), 600)
     pc = np.repeat(rng.uniform(-1.75, 1.75, n // 600), 600)
     lf, obs = sim.run(rc, pc)
-    assert sim.status is SimStatus.OK
-    assert np.all(np.isfinite(obs)) and np.max(np.abs(lf[:, 3])) < 12.0
+    assert sim.status is RunStatus.RUNNING
+    assert np.all(np.isfinite(_table(obs, MOTION_FIELDS))) and np.max(np.abs(lf["u"])) < 12.0

@@ -9,15 +9,12 @@ import pytest
 
 from shipsim.environment import builtin_environments, environment_from_dict, load_environment
 from shipsim.environment.waves import (
-    NW,
-    W_AMP,
-    W_K,
-    W_OMEGA,
-    W_PHASE,
+    N_TABLE,
+    WaveComponents,
     drift_sum,
-    hull_tables,
     jonswap,
     wave_components,
+    wave_field,
 )
 from shipsim.errors import ConfigError, UnknownNameError
 
@@ -80,30 +77,32 @@ def test_components_are_seeded_and_exact_in_hs() -> None:
     a = wave_components(waves, 7)
     b = wave_components(waves, 7)
     c = wave_components(waves, 8)
-    assert np.array_equal(a, b)
-    assert not np.array_equal(a[:, W_PHASE], c[:, W_PHASE])
-    assert a.shape == (waves.components, NW)
-    assert 4 * math.sqrt(0.5 * float(np.sum(a[:, W_AMP] ** 2))) == pytest.approx(2.0, rel=1e-12)
-    assert np.allclose(a[:, W_K], a[:, W_OMEGA] ** 2 / 9.80665)
-    assert np.all(np.diff(a[:, W_OMEGA]) > 0)
-    assert wave_components(load_environment("calm").waves, 0).shape == (0, NW)
+    assert all(np.array_equal(fa, fb) for fa, fb in zip(a, b, strict=True))
+    assert not np.array_equal(a.phase, c.phase)
+    assert all(f.shape == (waves.components,) for f in a)
+    assert 4 * math.sqrt(0.5 * float(np.sum(a.amplitude ** 2))) == pytest.approx(2.0, rel=1e-12)
+    assert np.allclose(a.k, a.omega ** 2 / 9.80665)
+    assert np.all(np.diff(a.omega) > 0)
+    assert all(f.shape == (0,) for f in wave_components(load_environment("calm").waves, 0))
 
 
 def test_hull_tables_long_wave_limit() -> None:
     """Closed form: as kL -> 0 the ship follows the water (sinc -> 1) and the yaw factor -> k cos(chi)."""
-    comps = np.array([[0.05, 0.05**2 / 9.80665, 1.0, 0.0]])
-    t = hull_tables(comps, 10.0)
-    k = comps[0, 1]
-    n = (t.shape[1] - NW) // 2
-    assert np.allclose(t[0, NW:NW + n], 1.0, atol=1e-9)
-    assert np.allclose(t[0, NW + n:], k * np.linspace(-1, 1, n), rtol=1e-6)
+    comps = WaveComponents(omega=np.array([0.05]), k=np.array([0.05**2 / 9.80665]), amplitude=np.array([1.0]),
+                           phase=np.array([0.0]))
+    t = wave_field(comps, 10.0)
+    k = comps.k[0]
+    n = t.sinc.shape[1]
+    assert n == N_TABLE and t.ag.shape == (1, N_TABLE)
+    assert np.allclose(t.sinc[0], 1.0, atol=1e-9)
+    assert np.allclose(t.ag[0], k * np.linspace(-1, 1, n), rtol=1e-6)
 
 
 def test_drift_sum_closed_form() -> None:
     """Closed form: S = sum A^2 (1 - exp(-2 k d)); -> sum A^2 for a deep draft."""
     comps = wave_components(load_environment("main").waves, 0)
     deep = drift_sum(comps, 1e6)
-    assert deep == pytest.approx(float(np.sum(comps[:, W_AMP] ** 2)))
+    assert deep == pytest.approx(float(np.sum(comps.amplitude ** 2)))
     assert deep == pytest.approx(2.0**2 / 8)
     assert 0 < drift_sum(comps, 8.5) < deep
 
@@ -111,24 +110,24 @@ def test_drift_sum_closed_form() -> None:
 def test_blendermann_closed_forms() -> None:
     """Blendermann (1994) at gamma = 0, 90, 180 deg (D = 1 there): X = -q CDl_AF A_F, Y = -+q CDt A_L,
     N = Y (s_L + 0.18 pi/2 L) for head wind side components; loaded-tanker coefficients of the vessel file."""
-    from shipsim.environment.wind import wind_loads
     from shipsim.vessel import load_vessel
-    from shipsim.vessel.mmg import pack_vessel
+    from shipsim.vessel.params import vessel_params
+    from shipsim.vessel.windage import wind_loads
 
     v = load_vessel("tanker_l186")
-    vp = pack_vessel(v)
+    wp = vessel_params(v).windage
     w = v.windage
     q = 0.5 * 1.224 * 10.0**2
-    x, y, n = wind_loads(-10.0, 0.0, 1.224, vp)  # head wind (air moves aft relative to the ship)
+    x, y, n = wind_loads(-10.0, 0.0, 1.224, wp)  # head wind (air moves aft relative to the ship)
     assert x == pytest.approx(-q * w.CDl_AF_bow * w.frontal_area)
     assert y == pytest.approx(0.0, abs=1e-9) and n == pytest.approx(0.0, abs=1e-6)
-    x, y, n = wind_loads(10.0, 0.0, 1.224, vp)  # following wind
+    x, y, n = wind_loads(10.0, 0.0, 1.224, wp)  # following wind
     assert x == pytest.approx(q * w.CDl_AF_stern * w.frontal_area)
-    x, y, n = wind_loads(0.0, -10.0, 1.224, vp)  # beam wind from port: pushed to starboard
+    x, y, n = wind_loads(0.0, -10.0, 1.224, wp)  # beam wind from port: pushed to starboard
     assert x == pytest.approx(0.0, abs=1e-6)
     assert y == pytest.approx(-q * w.CDt * w.lateral_area)
     assert n == pytest.approx(y * w.centroid_x)
-    _, y45, n45 = wind_loads(-10.0 / math.sqrt(2), -10.0 / math.sqrt(2), 1.224, vp)  # from port bow
+    _, y45, n45 = wind_loads(-10.0 / math.sqrt(2), -10.0 / math.sqrt(2), 1.224, wp)  # from port bow
     assert y45 < 0 and n45 / y45 > w.centroid_x  # centre of pressure forward of the centroid
 
 

@@ -15,17 +15,16 @@ import pytest
 from scipy import signal
 
 from shipsim.gnc.navigation import (
-    NCHAN,
-    SENSOR_NSTATE,
+    FILTER_STATE_DTYPE,
     FilterParams,
     GpsImuSensor,
     SensorParams,
     StateFilter,
-    filter_state_size,
     filter_step,
     sensor_step,
     velocity_sigmas,
 )
+from shipsim.state import MOTION, NMOTION
 
 FS = 10.0
 TWO_PI = 2 * math.pi
@@ -84,13 +83,13 @@ def test_streamed_sinusoid_has_the_designed_gain():
 def test_streaming_equals_batch_sosfilt():
     rng = np.random.default_rng(7)
     n = 800
-    sig = np.cumsum(rng.normal(size=(n, NCHAN)), axis=0) + np.array([100.0, -50.0, 1.0, 3.0, 0.1, 0.0])
-    sig[:, 2] = np.mod(1.0 + 0.001 * np.arange(n), TWO_PI)  # keep theta in range without wrapping
+    sig = np.cumsum(rng.normal(size=(n, NMOTION)), axis=0) + np.array([100.0, -50.0, 1.0, 3.0, 0.1, 0.0])
+    sig[:, MOTION.theta] = np.mod(1.0 + 0.001 * np.arange(n), TWO_PI)  # keep theta in range without wrapping
     f = StateFilter()
     out = np.array([f.step(row) for row in sig])
     sos = f.sos
     zi = signal.sosfilt_zi(sos)
-    for c in range(NCHAN):
+    for c in range(NMOTION):
         ref = signal.sosfilt(sos, sig[:, c], zi=zi * sig[0, c])[0]
         np.testing.assert_allclose(out[:, c], ref, rtol=1e-11, atol=1e-9)
 
@@ -113,12 +112,12 @@ def test_filters_off_is_a_pass_through_and_kernel_equals_object():
     x = np.array([1.0, 2.0, 7.0, 3.0, 0.1, 0.01])
     np.testing.assert_allclose(f.step(x), [1.0, 2.0, 7.0 - TWO_PI, 3.0, 0.1, 0.01])
     g = StateFilter()
-    p = g.params_array.copy()
-    s = np.zeros(filter_state_size(p))
-    out = np.zeros(NCHAN)
+    p = g.params.kernel_params()
+    s = np.zeros(1, FILTER_STATE_DTYPE)
+    out = np.zeros(NMOTION)
     for k in range(20):
         row = np.array([k, -k, 1.0, 3.0, 0.0, 0.001 * k])
-        filter_step(p, s, row, out)
+        filter_step(p, s[0], row, out)
         np.testing.assert_array_equal(out, g.step(row))
 
 
@@ -128,13 +127,13 @@ def test_sensor_adds_sigma_times_the_draw():
     true6 = np.array([10.0, 20.0, 1.0, 3.0, 0.2, 0.001])
     z = np.array([1.0, -2.0, 0.5, 1.0, -1.0, 2.0])
     out = np.zeros(6)
-    sensor_step(p.to_array(), np.zeros(SENSOR_NSTATE), true6, z, out)
+    sensor_step(p.kernel_params(), true6, z, out)
     th, u, v = 1.0, 3.0, 0.2
     su = math.sqrt((math.cos(th) * 0.1) ** 2 + (math.sin(th) * 0.1) ** 2 + (v * p.sigma_theta) ** 2)  # eq. 5.6
     sv = math.sqrt((math.sin(th) * 0.1) ** 2 + (math.cos(th) * 0.1) ** 2 + (u * p.sigma_theta) ** 2)
     expected = [10 + 5.46112744197, 20 - 2 * 5.46112744197, 1 + 0.5 * p.sigma_theta, 3 + su, 0.2 - sv, 0.001 + 0.01]
     np.testing.assert_allclose(out, expected, rtol=1e-14)
-    assert velocity_sigmas(p.to_array(), th, u, v) == pytest.approx((su, sv))
+    assert velocity_sigmas(p.kernel_params(), th, u, v) == pytest.approx((su, sv))
     assert p.sigma_r == 0.005  # section 5.4 text (the E.3 code has 0.0005)
 
 
@@ -154,9 +153,9 @@ def test_same_seed_same_stream_as_a_predrawn_table():
     per_step = np.array([a.step(row) for row in true.astype(float)])
     np.testing.assert_array_equal(per_step, np.array([b.step(row) for row in true.astype(float)]))
     z = np.random.default_rng(42).standard_normal((n, 6))  # what the fast loop pre-draws
-    p, st, out = a.params_array, np.zeros(SENSOR_NSTATE), np.zeros(6)
+    p, out = a.kernel_params, np.zeros(6)
     for k in range(n):
-        sensor_step(p, st, true[k].astype(float), z[k], out)
+        sensor_step(p, true[k].astype(float), z[k], out)
         np.testing.assert_array_equal(out, per_step[k])  # bit for bit
     a.reset()
     np.testing.assert_array_equal(a.step(true[0].astype(float)), per_step[0])

@@ -14,15 +14,14 @@ import pytest
 
 from shipsim.errors import ConfigError
 from shipsim.gnc.guidance import (
-    GO_THETA_D,
-    GUIDANCE_NOUT,
-    GUIDANCE_NPARAMS,
-    GUIDANCE_NSTATE,
+    GUIDANCE_STATE_DTYPE,
+    GuidanceKernelParams,
     GuidanceParams,
     LosGuidance,
     guidance_step,
     los_point,
 )
+from shipsim.waypoints import check_waypoints
 
 R = 2 * 186.4
 
@@ -31,7 +30,10 @@ def test_defaults_are_the_monographs():
     p = GuidanceParams()
     assert p.R_los == pytest.approx(372.8)  # eq. 2.12: 2 L_pp
     assert (p.R_w, p.R_w_final) == (50.0, 50.0)
-    assert p.to_array().shape == (GUIDANCE_NPARAMS,)
+    wps = check_waypoints([[0.0, 0.0, 2.0], [3000.0, 0.0, 3.0]])
+    kp = p.kernel_params(wps)
+    assert isinstance(kp, GuidanceKernelParams)
+    assert (kp.R_los, kp.R_w, kp.R_w_final) == (p.R_los, p.R_w, p.R_w_final) and kp.waypoints is wps
 
 
 def test_from_vessel_takes_two_lpp():
@@ -125,15 +127,14 @@ def test_missing_the_last_waypoint_never_finishes():
 def test_kernel_equals_object():
     wps = np.array([[0.0, 0.0, 2.0], [500.0, 500.0, 3.0], [1000.0, 1000.0, 3.5]])
     g = LosGuidance(wps)
-    p = g.params_array.copy()
-    s = np.zeros(GUIDANCE_NSTATE)  # all zeros is read as a reset state (index 1)
-    out = np.zeros(GUIDANCE_NOUT)
+    p = g.params.kernel_params(check_waypoints(wps))
+    s = np.zeros(1, GUIDANCE_STATE_DTYPE)  # all zeros is read as a reset state (index 1)
     rng = np.random.default_rng(1)
     for k in range(50):
         x, y = 20.0 * k + rng.normal(0, 5), 20.0 * k + rng.normal(0, 5)
         o = g.step(x, y, 0.8, 3.0, 0.1)
-        guidance_step(p, s, wps, x, y, 0.8, 3.0, 0.1, out)
-        assert out[GO_THETA_D] == o.theta_d
+        out = guidance_step(p, s[0], x, y, 0.8, 3.0, 0.1)
+        assert out.theta_d == o.theta_d
     np.testing.assert_array_equal(s, g.state_array)
 
 

@@ -13,14 +13,8 @@ import numpy as np
 import pytest
 
 from shipsim.gnc.control import (
-    ALLOC_NSTATE,
-    SS_TCORR,
-    SS_TEST,
-    SS_TEXP,
-    SS_THETA_SS,
-    SS_TLIN,
-    SURGE_NSTATE,
-    YAW_NSTATE,
+    SURGE_STATE_DTYPE,
+    YAW_STATE_DTYPE,
     AllocationParams,
     SurgeController,
     SurgeParams,
@@ -89,10 +83,10 @@ def test_yaw_rate_derivative_option():
 
 def test_yaw_kernel_equals_object():
     ctl = YawController()
-    p, s = ctl.params_array.copy(), np.zeros(YAW_NSTATE)
+    p, s = ctl.params.kernel_params(), np.zeros(1, YAW_STATE_DTYPE)
     for k in range(30):
         th = 0.1 * math.sin(0.3 * k) + 1.0
-        assert yaw_step(p, s, th, 0.001, 1.02) == ctl.step(th, 0.001, 1.02)
+        assert yaw_step(p, s[0], th, 0.001, 1.02) == ctl.step(th, 0.001, 1.02)
 
 
 # ---------------------------------------------------------------------------------------------- surge
@@ -131,7 +125,7 @@ def _time_estimate_by_hand(d, x0, xd, theta0, v0, zeta, phi=0.19, F=0.0080808, C
 
 def test_time_estimate_eq_2_40_to_2_49():
     d, x0, xd, th0, v0, zeta = 707.1, 2.0, 3.0, 1.2, 0.05, math.pi / 4
-    got = surge_time_estimate(0.19, 0.0080808, 0.7, 0.01, 0.0, d, x0, xd, th0, v0, zeta)
+    got = surge_time_estimate(0.19, 0.0080808, 0.7, 0.01, True, d, x0, xd, th0, v0, zeta)
     t_corr, t_est, t_lin, t_exp, theta_ss, dist = _time_estimate_by_hand(d, x0, xd, th0, v0, zeta)
     assert dist(got[3]) == pytest.approx(d, rel=1e-8)  # t_estExp solves eq. 2.43
     np.testing.assert_allclose(got, (t_corr, t_est, t_lin, t_exp, theta_ss), rtol=1e-8)
@@ -153,30 +147,30 @@ def test_sliding_mode_law_eq_2_50_for_known_inputs():
 def test_new_leg_latches_and_reestimates():
     ctl = SurgeController()
     ctl.step(2.0, 0.0, 1.2, 3.0, 1.0, 707.1, math.pi / 4)
-    t1 = ctl.state_array[SS_TCORR]
+    t1 = ctl.state_array["t_corr"][0]
     ctl.step(2.0, 0.0, 1.2, 3.0, 1.0, 707.1, math.pi / 4)
-    assert ctl.state_array[SS_TCORR] == t1
+    assert ctl.state_array["t_corr"][0] == t1
     ctl.step(3.0, 0.0, 0.8, 3.5, 2.0, 707.1, math.pi / 4)
-    assert ctl.state_array[SS_TCORR] != t1
-    assert ctl.state_array[SS_TLIN] == pytest.approx(707.1 / 3.25)
+    assert ctl.state_array["t_corr"][0] != t1
+    assert ctl.state_array["t_lin"][0] == pytest.approx(707.1 / 3.25)
 
 
 def test_time_estimate_edge_cases_are_defined():
     # no speed change: the exponential and linear estimates coincide, eq. 2.40's weight is 1
-    r = surge_time_estimate(0.19, 0.08, 0.7, 0.01, 1.0, 500.0, 2.5, 2.5, 0.0, 0.0, 0.0)
+    r = surge_time_estimate(0.19, 0.08, 0.7, 0.01, False, 500.0, 2.5, 2.5, 0.0, 0.0, 0.0)
     assert r[1] == pytest.approx(200.0) and r[0] == r[1]
     # starting from rest toward a stop: no estimate -> inf -> eta = 0 in the law
-    r = surge_time_estimate(0.19, 0.08, 0.7, 0.01, 0.0, 500.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    r = surge_time_estimate(0.19, 0.08, 0.7, 0.01, True, 500.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     assert math.isinf(r[0])
-    p = SurgeParams().to_array()
-    s = np.zeros(SURGE_NSTATE)
-    s[0] = -1.0
-    tau = surge_step(p, s, 0.0, 0.0, 0.0, 0.0, 1.0, 500.0, 0.0)
-    assert tau == 0.0 and math.isinf(s[SS_TCORR]) and s[SS_TEST] == s[SS_TCORR]
+    p = SurgeParams().kernel_params()
+    s = np.zeros(1, SURGE_STATE_DTYPE)
+    s["leg"] = -1.0
+    tau = surge_step(p, s[0], 0.0, 0.0, 0.0, 0.0, 1.0, 500.0, 0.0)
+    assert tau == 0.0 and math.isinf(s["t_corr"][0]) and s["t_est"][0] == s["t_corr"][0]
     # a leg heading north: |cos theta_ss| is floored, the estimate stays finite
-    r = surge_time_estimate(0.19, 0.08, 0.7, 0.01, 0.0, 500.0, 2.0, 3.0, math.pi / 2, 0.0, math.pi / 2)
+    r = surge_time_estimate(0.19, 0.08, 0.7, 0.01, True, 500.0, 2.0, 3.0, math.pi / 2, 0.0, math.pi / 2)
     assert math.isfinite(r[0]) and r[4] == pytest.approx(math.pi / 2)
-    assert not math.isnan(s[SS_TEXP]) and not math.isnan(s[SS_THETA_SS])
+    assert not math.isnan(s["t_exp"][0]) and not math.isnan(s["theta_ss"][0])
 
 
 # ----------------------------------------------------------------------------------------- allocation
@@ -207,8 +201,8 @@ def test_allocation_saturates_at_099_of_175():
     alloc = ThrustAllocation()
     assert alloc.step(1e9, 3.0) == pytest.approx(0.99 * 1.75)
     assert alloc.step(-1e9, 3.0) == pytest.approx(-0.99 * 1.75)
-    p = alloc.params_array.copy()
-    assert allocation_step(p, np.zeros(ALLOC_NSTATE), 1e5, 2.0) == alloc.step(1e5, 2.0)
+    p = alloc.params.kernel_params()
+    assert allocation_step(p, 1e5, 2.0) == alloc.step(1e5, 2.0)
 
 
 def test_params_reject_unknown_keys():

@@ -23,8 +23,7 @@ from shipsim.gnc import (
     YawController,
     autopilot_step,
 )
-from shipsim.gnc.autopilot import AP_NCMD
-from shipsim.gnc.guidance import GUIDANCE_NOUT
+from shipsim.gnc.autopilot import AutopilotParams, AutopilotState, Commands
 
 WPS = np.array([[0.0, 0.0, 2.0], [500.0, 500.0, 3.0], [1000.0, 1000.0, 3.5], [1500.0, 1500.0, 4.0]])
 
@@ -62,12 +61,14 @@ def test_predrawn_noise_table_reproduces_the_python_blocks_bit_for_bit():
     ref = np.array([[o.rudder, o.propeller, o.thrust] for o in (ap.step(r) for r in track)])
     fresh = Autopilot(LosGuidance(WPS), GpsImuSensor(seed=2024))
     z = np.random.default_rng(2024).standard_normal((n, 6))  # the fast loop's table, same seed and stream
-    sensed, filt, gout, cmd = np.zeros(6), np.zeros(6), np.zeros(GUIDANCE_NOUT), np.zeros(AP_NCMD)
+    sensed, filt = np.zeros(6), np.zeros(6)
     got = np.zeros((n, 3))
-    args = fresh.kernel_args()
+    params, state = fresh.kernel_params(), fresh.kernel_state()
+    assert isinstance(params, AutopilotParams) and isinstance(state, AutopilotState)
     for k in range(n):
-        autopilot_step(*args, track[k], z[k], sensed, filt, gout, cmd)
-        got[k] = cmd
+        cmd = autopilot_step(params, state, track[k], z[k], sensed, filt)
+        assert isinstance(cmd, Commands)
+        got[k] = (cmd.rudder, cmd.propeller, cmd.thrust)
     np.testing.assert_array_equal(got, ref)
     ap.reset()
     again = np.array([[o.rudder, o.propeller, o.thrust] for o in (ap.step(r) for r in track)])

@@ -6,13 +6,13 @@ The status vocabulary is :class:`shipsim.status.RunStatus` (re-exported here).
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
+from shipsim.jsonsafe import json_safe
 from shipsim.scenario import Scenario
 from shipsim.signals import COLUMNS
 from shipsim.status import RunStatus
@@ -22,12 +22,6 @@ TIMESERIES_COLUMNS: tuple[str, ...] = COLUMNS
 ``_s`` sensed; ``_f`` filtered)."""
 
 JSON_KEYS = ("cte_mean", "cte_max", "we_mean", "we_max", "reached_final", "finish_time_s", "status", "seed")
-
-
-def _clean(value: Any) -> Any:
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 @dataclass
@@ -44,7 +38,7 @@ class RunResult:
 
     def to_json_dict(self) -> dict[str, Any]:
         """The per-run object of ``shipsim run --json``."""
-        out = {k: _clean(self.metrics.get(k)) for k in JSON_KEYS if k not in ("status", "seed")}
+        out = {k: json_safe(self.metrics.get(k)) for k in JSON_KEYS if k not in ("status", "seed")}
         out["status"] = self.status.value
         out["seed"] = self.seed
         return out
@@ -63,7 +57,7 @@ class RunResult:
         out.mkdir(parents=True, exist_ok=True)
         files = []
         meta = {
-            **{k: _clean(v) for k, v in self.metrics.items()},
+            **{k: json_safe(v) for k, v in self.metrics.items()},
             "status": self.status.value,
             "seed": self.seed,
             "message": self.message,

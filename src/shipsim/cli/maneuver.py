@@ -101,7 +101,7 @@ def register(app: typer.Typer) -> None:
         plot: PlotOpt = None,
     ) -> None:
         """Turning circle: advance, transfer, tactical diameter."""
-        from shipsim.maneuvers import turning_circle
+        from shipsim.maneuvers import IMO, turning_circle
         from shipsim.vessel import load_vessel
 
         try:
@@ -112,9 +112,10 @@ def register(app: typer.Typer) -> None:
         side = "port" if rudder > 0 else "starboard"
         title = f"{v.name}: turning circle, {abs(rudder):.0f} deg to {side}, {res.approach_speed_m_s:.2f} m/s"
         _report(res, "turning", v, title, as_json, plot, lambda: [
-            ("advance", f"{res.advance_m:.0f} m = {res.advance_L:.2f} L (IMO <= 4.5 L)"),
+            ("advance", f"{res.advance_m:.0f} m = {res.advance_L:.2f} L (IMO <= {IMO.advance_L:g} L)"),
             ("transfer", f"{res.transfer_m:.0f} m = {res.transfer_L:.2f} L"),
-            ("tactical diameter", f"{res.tactical_diameter_m:.0f} m = {res.tactical_diameter_L:.2f} L (IMO <= 5 L)"),
+            ("tactical diameter", f"{res.tactical_diameter_m:.0f} m = {res.tactical_diameter_L:.2f} L "
+                                  f"(IMO <= {IMO.tactical_diameter_L:g} L)"),
             ("time to 90 / 180 deg", f"{res.time_to_90_s:.0f} / {res.time_to_180_s:.0f} s"),
             ("speed at end / approach", f"{res.final_speed_ratio:.2f}"),
             ("propeller", f"{res.propeller_rev_s:.3f} rev/s"),
@@ -134,7 +135,7 @@ def register(app: typer.Typer) -> None:
         plot: PlotOpt = None,
     ) -> None:
         """Zigzag ANGLE/HEADING: overshoot angles."""
-        from shipsim.maneuvers import zigzag, zigzag_10_limits
+        from shipsim.maneuvers import IMO, zigzag, zigzag_10_limits
         from shipsim.vessel import load_vessel
 
         try:
@@ -150,7 +151,7 @@ def register(app: typer.Typer) -> None:
             l1, l2 = zigzag_10_limits(res.L_over_V_s)
             limits = [f" (IMO <= {l1:.1f})", f" (IMO <= {l2:.1f})"]
         elif angle == 20.0 and res.heading_deg == 20.0:
-            limits = [" (IMO <= 25.0)", ""]
+            limits = [f" (IMO <= {IMO.zigzag_20_first_deg:.1f})", ""]
         else:
             limits = ["", ""]
         rows = [("L/V", f"{res.L_over_V_s:.1f} s"), ("approach speed", f"{res.approach_speed_m_s:.2f} m/s")]
@@ -167,7 +168,7 @@ def register(app: typer.Typer) -> None:
         plot: PlotOpt = None,
     ) -> None:
         """Crash stop (full astern): track reach, head reach, time to stop."""
-        from shipsim.maneuvers import stopping
+        from shipsim.maneuvers import IMO, stopping
         from shipsim.vessel import load_vessel
 
         try:
@@ -177,7 +178,8 @@ def register(app: typer.Typer) -> None:
             raise fail(exc) from None
         title = f"{v.name}: stopping, full astern {res.astern_rev_s:.2f} rev/s"
         _report(res, "stopping", v, title, as_json, plot, lambda: [
-            ("track reach", f"{res.track_reach_m:.0f} m = {res.track_reach_L:.2f} L (IMO <= 15 L)"),
+            ("track reach", f"{res.track_reach_m:.0f} m = {res.track_reach_L:.2f} L "
+                            f"(IMO <= {IMO.stopping_track_reach_L:g} L)"),
             ("head reach", f"{res.head_reach_m:.0f} m = {res.head_reach_L:.2f} L"),
             ("lateral deviation", f"{res.lateral_deviation_m:.0f} m"),
             ("time to stop", f"{res.time_to_stop_s:.0f} s"),

@@ -8,6 +8,7 @@ derived from the parsed definition.  Tests check the bytes against cyclonedds' a
 from __future__ import annotations
 
 import struct
+from collections import namedtuple
 from typing import Any
 
 from shipsim.errors import ConfigError
@@ -24,8 +25,9 @@ class FlatCodec:
     primitives: one ``struct`` format with the CDR alignment, derived from the parsed definition.
 
     ``pack(values)`` gives the same bytes as the IdlStruct's ``serialize()`` (tested), padded to 4 bytes as the
-    DataWriter pads; ``unpack(data)`` reads a received sample (with its header).  ``paths`` names the values
-    (``position.x``, ...), in order, and ``types`` gives the primitive type of each as it is on the wire
+    DataWriter pads; ``unpack(data)`` reads a received sample (with its header) into a named tuple whose fields
+    are the paths with dots as underscores (``m.position_theta``, ``m.time``, ``m.data``).  ``paths`` names the
+    values (``position.x``, ...), in order, and ``types`` gives the primitive type of each as it is on the wire
     (``float64`` for a ``float32`` field when ``precise``: the lockstep graph's float64 twins).
     """
 
@@ -61,14 +63,17 @@ class FlatCodec:
         self.paths = tuple(paths)
         self.types = tuple(types)
         self.name = name
+        fields = [p.replace(".", "_") for p in paths]
+        self.values: Any = namedtuple(f"{name.rsplit('/', 1)[-1]}Values", fields)  # type: ignore[misc]
+        """The named tuple :meth:`unpack` returns (fields: :attr:`paths` with ``.`` as ``_``)."""
 
     def pack(self, values: tuple[Any, ...] | list[Any]) -> bytes:
         """Header + body for ``values`` (in :attr:`paths` order)."""
         return CDR_LE_HEADER + self.struct.pack(*values)
 
-    def unpack(self, data: bytes) -> tuple[Any, ...]:
-        """Values of a received sample (header included)."""
-        return self.struct.unpack_from(data, 4)
+    def unpack(self, data: bytes) -> Any:
+        """Values of a received sample (header included), as a :attr:`values` named tuple."""
+        return self.values._make(self.struct.unpack_from(data, 4))
 
 
 _CODECS: dict[tuple[str, bool], FlatCodec] = {}

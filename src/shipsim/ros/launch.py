@@ -43,7 +43,7 @@ from shipsim.ros.convert import bool_msg, state_msg
 from shipsim.ros.dds import Client, Node, check_domain_id, ros_domain_id
 from shipsim.ros.nodes import NODE_NAMES
 from shipsim.scenario import Scenario
-from shipsim.signals import COLUMNS
+from shipsim.signals import COLUMNS, INTEGER_COLUMNS
 from shipsim.status import RunStatus
 
 if TYPE_CHECKING:
@@ -378,7 +378,7 @@ class Launch:
         """
         dt = self.scenario.dt
         is_state = TOPIC_TYPES[topic] == STATE
-        k = round(flat_codec(STATE).unpack(data)[6] / dt) if is_state else self._bag_counts[topic]
+        k = round(flat_codec(STATE).unpack(data).time / dt) if is_state else self._bag_counts[topic]
         self._bag_counts[topic] += 1
         assert self.bag is not None
         self.bag.write(topic, round(k * dt * 1e9), data)
@@ -415,9 +415,8 @@ def _wait_matched(node: Node, procs: list[NodeProcess], check_alive: Callable[[]
 def _result(sc: Scenario, seed: int, rec: Recorder, status: RunStatus, rows: int, wall_s: float,
             lockstep: bool) -> RunResult:
     """A RunResult from the recorded messages, its metrics computed as :class:`shipsim.run.LiveRun` does."""
-    from shipsim.metrics import METRIC_NOUT, MO_CTE, MO_WE, metric_step
+    from shipsim.metrics import track_errors
     from shipsim.results import RunResult
-    from shipsim.results import RunStatus as ResultStatus
     from shipsim.run import hull_points, run_metrics
     from shipsim.vessel import load_vessel
 
@@ -437,12 +436,10 @@ def _result(sc: Scenario, seed: int, rec: Recorder, status: RunStatus, rows: int
     vessel = load_vessel(sc.vessel)
     hull = hull_points(vessel)
     wps = np.ascontiguousarray(sc.waypoint_array(), dtype=np.float64)
-    mout = np.empty(METRIC_NOUT)
-    for i in range(n):
-        metric_step(wps, hull, cols["x"][i], cols["y"][i], cols["theta"][i], cols["waypoint"][i], mout)
-        cols["cte"][i], cols["we"][i] = mout[MO_CTE], mout[MO_WE]
+    track_errors(wps, hull, cols["x"], cols["y"], cols["theta"], cols["waypoint"], cols["cte"], cols["we"])
     ts = pd.DataFrame(cols)
-    ts["waypoint"] = ts["waypoint"].astype(np.int64)
+    for name in INTEGER_COLUMNS:
+        ts[name] = ts[name].astype(np.int64)
     mets = run_metrics(ts, sc, vessel.beam, finished=status is RunStatus.FINISHED)
     last_t = float(cols["time"][n - 1]) if n else None
     sim_time = last_t or 0.0
@@ -450,5 +447,5 @@ def _result(sc: Scenario, seed: int, rec: Recorder, status: RunStatus, rows: int
              "mode": "lockstep" if lockstep else "paced"}
     message = {RunStatus.FINISHED: "reached the final waypoint", RunStatus.STOPPED: "ended by the user"}.get(
         status, f"time limit {sc.time_limit_s:g} s reached")
-    return RunResult(scenario=sc, seed=seed, status=ResultStatus(status.value), metrics=mets, timeseries=ts,
+    return RunResult(scenario=sc, seed=seed, status=status, metrics=mets, timeseries=ts,
                      message=message, extra=extra)

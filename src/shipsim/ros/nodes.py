@@ -29,7 +29,7 @@ from shipsim.ros.convert import bool_msg
 from shipsim.ros.dds import Node, RawWriter
 from shipsim.run import RunBlocks, build_blocks
 from shipsim.scenario import Scenario
-from shipsim.state import ShipState
+from shipsim.state import MOTION, ShipState
 
 NODE_NAMES = ("simulator", "gps_imu_simul", "wave_filter", "los_guidance", "yaw_controller", "surge_controller",
               "control_allocation")
@@ -164,7 +164,14 @@ class GraphNode:
 
 def _state_values(v6: Any, t: float) -> tuple[float, ...]:
     """State message values (x, y, theta, u, v, r, time) from six floats and a time."""
-    return (float(v6[0]), float(v6[1]), float(v6[2]), float(v6[3]), float(v6[4]), float(v6[5]), float(t))
+    m = MOTION
+    return (float(v6[m.x]), float(v6[m.y]), float(v6[m.theta]), float(v6[m.u]), float(v6[m.v]), float(v6[m.r]),
+            float(t))
+
+
+def _motion(m: Any) -> np.ndarray:
+    """The motion vector (x, y, theta, u, v, r; :data:`shipsim.state.MOTION` order) of a State message's values."""
+    return np.array([m.position_x, m.position_y, m.position_theta, m.velocity_u, m.velocity_v, m.velocity_r])
 
 
 class SimulatorNode(GraphNode):
@@ -215,8 +222,8 @@ class SimulatorNode(GraphNode):
         self.active = False
         self.gate.clear()
 
-    def _command(self, topic: str, msg: tuple[float, ...]) -> None:
-        value = float(msg[0])
+    def _command(self, topic: str, msg: Any) -> None:
+        value = float(msg.data)
         if not math.isfinite(value):
             last = self.rudder if topic == "/rudder_angle" else self.propeller
             log(self.ros_name, f"rejected non-finite {topic.lstrip('/')} command {value!r}; keeping the last valid "
@@ -280,11 +287,11 @@ class GpsImuNode(GraphNode):
         self.advertise("/simulated_state")
         self.listen("/state", self._on_state)
 
-    def _on_state(self, m: tuple[float, ...]) -> None:
-        if m[6] == 0.0:
+    def _on_state(self, m: Any) -> None:
+        if m.time == 0.0:
             self.restore()
-        z = self.blocks.sensor.step(np.array(m[:6]))
-        self.send("/simulated_state", _state_values(z, m[6]))
+        z = self.blocks.sensor.step(_motion(m))
+        self.send("/simulated_state", _state_values(z, m.time))
 
 
 class WaveFilterNode(GraphNode):
@@ -298,11 +305,11 @@ class WaveFilterNode(GraphNode):
         self.advertise("/filtered_state")
         self.listen("/simulated_state", self._on_state)
 
-    def _on_state(self, m: tuple[float, ...]) -> None:
-        if m[6] == 0.0:
+    def _on_state(self, m: Any) -> None:
+        if m.time == 0.0:
             self.restore()
-        f = self.blocks.filter.step(np.array(m[:6]))
-        self.send("/filtered_state", _state_values(f, m[6]))
+        f = self.blocks.filter.step(_motion(m))
+        self.send("/filtered_state", _state_values(f, m.time))
 
 
 def _waypoints_from(req: Any, scenario: Scenario) -> np.ndarray:
@@ -351,18 +358,18 @@ class LosGuidanceNode(GraphNode):
         self.done = False
         log(self.ros_name, f"initial waypoint + {g.waypoints.shape[0] - 1} waypoints")
 
-    def _on_state(self, m: tuple[float, ...]) -> None:
+    def _on_state(self, m: Any) -> None:
         if not self.initialised:
             log(self.ros_name, "has not received waypoints yet, will ignore listened state")
             return
         if self.done:
             return  # finished: the graph stops at this step, as the in-process loop does
-        o = self.blocks.guidance.step(m[0], m[1], m[2], m[3], m[4])
+        o = self.blocks.guidance.step(m.position_x, m.position_y, m.position_theta, m.velocity_u, m.velocity_v)
         self.send("/desired_yaw_angle", (o.theta_d, o.leg_length, o.waypoint_index))
         self.send("/desired_surge_velocity", (o.u_d, o.leg_length, o.waypoint_index))
         if o.finished and not self.done:
             self.done = True
-            log(self.ros_name, f"finished path at t = {m[6]:.1f} s")
+            log(self.ros_name, f"finished path at t = {m.time:.1f} s")
             self._finish_pub.write(bool_msg(True))
 
 
@@ -393,7 +400,7 @@ class YawControllerNode(GraphNode):
 
     def _step(self, v: dict[str, Any]) -> None:
         f, d = v["/filtered_state"], v["/desired_yaw_angle"]
-        self.send("/rudder_angle", (self.blocks.yaw.step(f[2], f[5], d[0]),))
+        self.send("/rudder_angle", (self.blocks.yaw.step(f.position_theta, f.velocity_r, d.desired_value),))
 
 
 class SurgeControllerNode(GraphNode):
@@ -423,17 +430,18 @@ class SurgeControllerNode(GraphNode):
         s.reset()
         self.gate.clear()
         ini = self.scenario.initial
-        st = req.initial_state
+        start = req.initial_state
         leg = math.hypot(self.waypoints[1, 0] - self.waypoints[0, 0], self.waypoints[1, 1] - self.waypoints[0, 1])
-        resp.surge = s.step(snap(st.velocity.u, ini.u), snap(st.velocity.v, ini.v),
-                            snap(st.position.theta, ini.theta), float(req.surge), 1, leg, self._leg_angle(1))
+        resp.surge = s.step(snap(start.velocity.u, ini.u), snap(start.velocity.v, ini.v),
+                            snap(start.position.theta, ini.theta), float(req.surge), 1, leg, self._leg_angle(1))
         resp.yaw = req.yaw
         s.reset()
 
     def _step(self, v: dict[str, Any]) -> None:
         f, d = v["/filtered_state"], v["/desired_surge_velocity"]
-        idx = int(d[2])
-        self.send("/propeller_thrust", (self.blocks.surge.step(f[3], f[4], f[2], d[0], idx, d[1],
+        idx = int(d.current_waypoint)
+        self.send("/propeller_thrust", (self.blocks.surge.step(f.velocity_u, f.velocity_v, f.position_theta,
+                                                                d.desired_value, idx, d.distance_waypoints,
                                                                 self._leg_angle(idx)),))
 
 
@@ -451,7 +459,7 @@ class ControlAllocationNode(GraphNode):
         self.listen("/filtered_state", lambda m: self.gate.put("/filtered_state", m))
 
     def _step(self, v: dict[str, Any]) -> None:
-        n = self.blocks.allocation.step(v["/propeller_thrust"][0], v["/filtered_state"][3])
+        n = self.blocks.allocation.step(v["/propeller_thrust"].data, v["/filtered_state"].velocity_u)
         self.send("/propeller_rotation", (n,))
 
 

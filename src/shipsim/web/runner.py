@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import json
+import dataclasses
 import threading
 import time
 import traceback
@@ -374,12 +374,12 @@ class RunManager:
 
     def _finish(self, h: RunHandle, live: LiveRunLike, interrupted: bool) -> None:
         result = live.result()
-        summary = json_safe(result.to_json_dict())
-        metrics = json_safe(dict(getattr(result, "metrics", {}) or {}))
-        metrics.update(summary)
-        status = RunStatus.INTERRUPTED if interrupted else RunStatus(
-            json_safe(getattr(result, "status", summary.get("status"))))
-        metrics["status"] = status.value
+        if interrupted:  # the run loop still says "running": its result (and metrics.json) says what happened
+            result = dataclasses.replace(result, status=RunStatus.INTERRUPTED,
+                                         message="the server stopped while the run was active")
+        status = RunStatus(result.status)
+        metrics = json_safe(dict(result.metrics or {}))
+        metrics.update(json_safe(result.to_json_dict()))
         error = None
         run_dir = self.store.run_dir(h.id)
         try:
@@ -388,12 +388,7 @@ class RunManager:
         except Exception as exc:  # the run's files could not be written; the row still says what happened
             error = f"writing results failed: {type(exc).__name__}: {exc}"
         else:
-            if interrupted:  # the run loop still says "running": the file says what happened
-                meta_path = run_dir / "metrics.json"
-                meta = json.loads(meta_path.read_text())
-                meta["status"] = RunStatus.INTERRUPTED.value
-                meta_path.write_text(json.dumps(meta, indent=2) + "\n")
-            else:
+            if not interrupted:
                 self._plot_later(h, run_dir)
         sim_time = float((h.snapshot or {}).get("time") or 0.0)
         fields: dict[str, Any] = {"status": status, "progress": 1.0, "metrics": metrics, "sim_time": sim_time}

@@ -13,11 +13,7 @@ import numpy as np
 import pytest
 
 from shipsim.metrics import (
-    METRIC_NOUT,
-    MO_ATE,
-    MO_CTE,
-    MO_LEG,
-    MO_WE,
+    MetricSample,
     PathErrorMeter,
     centreline_points,
     metric_step,
@@ -64,10 +60,10 @@ def _e4_width_error(cte, theta, alpha):
     return cte + ext if cte > 0 else cte - ext
 
 
-def _one(wps, x, y, theta=0.0, idx=1, hull=None):
-    out = np.zeros(METRIC_NOUT)
+def _one(wps, x, y, theta=0.0, idx=1, hull=None) -> MetricSample:
     h = centreline_points(L) if hull is None else hull
-    metric_step(np.asarray(wps, dtype=float), h, x, y, theta, float(idx), out)
+    out = metric_step(np.asarray(wps, dtype=float), h, x, y, theta, float(idx))
+    assert isinstance(out, MetricSample)
     return out
 
 
@@ -111,34 +107,34 @@ def test_width_error_with_centreline_points_is_the_monographs():
         x, y = rng.uniform(-300, 300, size=2)
         theta = rng.uniform(0, 2 * math.pi)
         out = _one(wps, x, y, theta)
-        assert out[MO_WE] == pytest.approx(_e4_width_error(out[MO_CTE], theta, a), abs=1e-9)
+        assert out.we == pytest.approx(_e4_width_error(out.cte, theta, a), abs=1e-9)
 
 
 def test_width_error_uses_the_hull_point_farthest_from_the_line():
     rect = np.array([[L / 2, B / 2], [L / 2, -B / 2], [-L / 2, -B / 2], [-L / 2, B / 2]])
     wps = [[0.0, 0.0, 2.0], [2000.0, 0.0, 3.0]]
     out = _one(wps, 500.0, 10.0, 0.0, hull=rect)  # parallel to the line, 10 m north of it
-    assert out[MO_WE] == pytest.approx(10.0 + B / 2)
+    assert out.we == pytest.approx(10.0 + B / 2)
     out = _one(wps, 500.0, -10.0, math.pi / 2, hull=rect)  # across it, centre 10 m south: bow at +83.2
-    assert out[MO_CTE] == pytest.approx(-10.0)
-    assert out[MO_WE] == pytest.approx(-10.0 - L / 2)  # stern at -103.2 is farther than the bow at +83.2
+    assert out.cte == pytest.approx(-10.0)
+    assert out.we == pytest.approx(-10.0 - L / 2)  # stern at -103.2 is farther than the bow at +83.2
 
 
 def test_leg_switching_inside_and_after_areas():
     wps = [[0.0, 0.0, 2.0], [500.0, 0.0, 3.0], [500.0, 500.0, 4.0]]
     # switched early (inside R_w of waypoint 1) but not yet past it: measured against the first leg
     out = _one(wps, 470.0, 10.0, idx=2)
-    assert out[MO_LEG] == 1 and out[MO_CTE] == pytest.approx(10.0)
+    assert out.leg == 1 and out.cte == pytest.approx(10.0)
     # past the orthogonal line through waypoint 1: the current (north-going) leg, east of it is negative
     out = _one(wps, 505.0, 50.0, idx=2)
-    assert out[MO_LEG] == 2 and out[MO_CTE] == pytest.approx(-5.0)
+    assert out.leg == 2 and out.cte == pytest.approx(-5.0)
     # after area (missed waypoint): far beyond waypoint 1 and east of the second leg
     out = _one(wps, 520.0, 100.0, idx=2)
-    assert out[MO_LEG] == 2 and out[MO_CTE] == pytest.approx(-20.0)
+    assert out.leg == 2 and out.cte == pytest.approx(-20.0)
     # first leg: never looks back
     out = _one(wps, -20.0, 5.0, idx=1)
-    assert out[MO_LEG] == 1 and out[MO_CTE] == pytest.approx(5.0)
-    assert out[MO_ATE] == pytest.approx(math.hypot(520.0, 495.0))
+    assert out.leg == 1 and out.cte == pytest.approx(5.0)
+    assert out.distance_to_final == pytest.approx(math.hypot(520.0, 495.0))
 
 
 def test_leg_rule_after_a_sharp_turn_measures_against_the_new_leg():
@@ -150,15 +146,15 @@ def test_leg_rule_after_a_sharp_turn_measures_against_the_new_leg():
     (past the corner's orthogonal to the new leg) and nearer to the new leg's line.  Oracle: plane geometry."""
     square = [[0.0, 0.0, 2.0], [1000.0, 0.0, 3.0], [1000.0, 1000.0, 3.0], [0.0, 1000.0, 3.0]]
     out = _one(square, 510.0, 990.0, idx=3)  # on the west-going leg, 10 m south of it (inside the corner)
-    assert out[MO_LEG] == 3 and out[MO_CTE] == pytest.approx(-10.0)
+    assert out.leg == 3 and out.cte == pytest.approx(-10.0)
     out = _one(square, 960.0, 240.0, idx=2)  # on the north-going leg, 40 m west of it
-    assert out[MO_LEG] == 2 and out[MO_CTE] == pytest.approx(40.0)
+    assert out.leg == 2 and out.cte == pytest.approx(40.0)
     hairpin = [[0.0, 0.0, 2.0], [1000.0, 0.0, 3.0], [0.0, 300.0, 3.0]]  # a 163 deg turn
     out = _one(hairpin, 500.0, 160.0, idx=2)  # 10 m north of the return leg y = 300 - 0.3 x
-    assert out[MO_LEG] == 2 and out[MO_CTE] == pytest.approx(10.0 / math.hypot(1.0, 0.3))
+    assert out.leg == 2 and out.cte == pytest.approx(10.0 / math.hypot(1.0, 0.3))
     # still the previous leg while the ship is nearer to it, as E.4 (switched early inside R_w)
     out = _one(square, 985.0, -3.0, idx=2)
-    assert out[MO_LEG] == 1 and out[MO_CTE] == pytest.approx(-3.0)
+    assert out.leg == 1 and out.cte == pytest.approx(-3.0)
 
 
 def test_meter_and_batch_agree():

@@ -105,7 +105,7 @@ def test_divergence_stops_with_a_clear_status() -> None:
     rows computed before it."""
     sc = load_scenario("case01")
     live = LiveRun(sc)
-    live.simulator.lf_array[3] = 1e6  # runaway state: the first advance must refuse it
+    live.simulator.lf_record["u"] = 1e6  # runaway state: the first advance must refuse it
     live.advance(10)
     r = live.result()
     assert r.status is RunStatus.DIVERGED

@@ -23,7 +23,7 @@ from shipsim.conventions import (
 )
 from shipsim.environment import load_environment
 from shipsim.simulator import Simulator, rhs
-from shipsim.state import STATE_NAMES, ShipState
+from shipsim.state import MOTION, STATE_DTYPE, STATE_FIELDS, ShipState
 from shipsim.vessel import load_vessel
 
 
@@ -63,16 +63,21 @@ def test_rudder_and_body_signs() -> None:
 
 def test_state_layout() -> None:
     s = ShipState(x=1, y=2, theta=3, u=4, v=5, r=6, rudder=7, propeller=8, time=9)
-    assert STATE_NAMES == ("x", "y", "theta", "u", "v", "r", "rudder", "propeller")
-    assert list(s.as_array()) == [1, 2, 3, 4, 5, 6, 7, 8]
-    assert ShipState.from_array(s.as_array(), 9.0) == s
+    assert STATE_FIELDS == ("x", "y", "theta", "u", "v", "r", "rudder", "propeller")
+    assert STATE_DTYPE.names == STATE_FIELDS
+    assert MOTION == (0, 1, 2, 3, 4, 5) and MOTION._fields == STATE_FIELDS[:6]
+    rec = s.to_record()
+    assert rec.dtype == STATE_DTYPE and rec.shape == (1,)
+    assert list(rec[0].item()) == [1, 2, 3, 4, 5, 6, 7, 8]
+    assert ShipState.from_record(rec, 9.0) == s
+    assert ShipState.from_record(rec[0], 9.0) == s
 
 
 def test_kinematics_follow_the_interface_frame() -> None:
     """dx/dt = u cos(theta) - v sin(theta), dy/dt = u sin(theta) + v cos(theta), dtheta/dt = r (interface)."""
     vessel = load_vessel("tanker_l186")
     sim = Simulator(vessel, load_environment("calm"))
-    vp, ep, _ = sim.kernel_args()
+    vp, ep = sim.params
     th, u, v, r = 0.8, 3.0, 0.4, 0.01
     dx, dy, dth, *_ = rhs(math.cos(th), math.sin(th), u, v, r, 0.0, 0.0, vp, ep)
     assert dx == pytest.approx(u * math.cos(th) - v * math.sin(th))
@@ -86,7 +91,7 @@ def test_yaw_rate_and_sway_signs_in_the_model() -> None:
     starboard: clockwise, dr/dt < 0 in the interface frame; the sway itself is damped (dv/dt < 0)."""
     vessel = load_vessel("tanker_l186")
     sim = Simulator(vessel, load_environment("calm"))
-    vp, ep, _ = sim.kernel_args()
+    vp, ep = sim.params
     _, dy, _, _, dv, dr = rhs(1.0, 0.0, 5.0, 0.3, 0.0, 0.0, 1.0, vp, ep)
     assert dy > 0  # moving to port when heading east is moving north
     assert dv < 0  # the hull resists the sway

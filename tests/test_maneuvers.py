@@ -200,7 +200,7 @@ def test_overshoot_extraction_on_a_synthetic_record() -> None:
 
 def test_stopping_figures() -> None:
     res = stopping(TANKER)
-    assert res.status == "OK"
+    assert res.status == "finished"
     assert 0 < res.head_reach_L <= res.track_reach_L < 15.0
     assert res.track.u[-1] < 0.05
 

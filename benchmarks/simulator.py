@@ -3,7 +3,9 @@
 Each step is one :func:`shipsim.simulator.advance` (RK4, 4 MMG right-hand sides with current, wind and wave
 drift) plus one :func:`shipsim.simulator.observe` (first-order wave motion of every component), as in the closed
 loop.  The commands are a slow rudder sine so the ship manoeuvres.  Compilation is excluded (a warm-up run first);
-the figure is the best of several repeats on one core.  The last line printed is a JSON object.
+the figure is the best of several repeats on one core.  The scalar baseline (benchmarks/baseline.py) is measured in
+the same run, and ``ratio_to_baseline`` is the simulator's steps/s over the baseline's: the figure to compare
+between runs and machines.  The last line printed is a JSON object.
 
     .venv/bin/python benchmarks/simulator.py
 """
@@ -16,9 +18,11 @@ import time
 
 import numpy as np
 
+from baseline import scalar_baseline
 from shipsim.environment import load_environment
 from shipsim.simulator import Simulator, simulate
-from shipsim.state import ShipState
+from shipsim.state import NMOTION, STATE_DTYPE, ShipState
+from shipsim.status import CODES
 from shipsim.vessel import load_vessel
 
 
@@ -32,17 +36,17 @@ def main(repeats: int = 7) -> dict[str, float]:
     t = np.arange(n_steps) * dt
     rudder = np.radians(10.0) * np.sin(2.0 * math.pi * t / 600.0)
     prop = np.full(n_steps, n_sp)
-    vp, ep, waves = sim.kernel_args()
-    lf = np.empty((n_steps + 1, 8))
-    obs = np.empty((n_steps + 1, 6))
-    x0 = ShipState(u=vessel.service_speed, propeller=n_sp).as_array()
+    vp, ep = sim.params
+    lf = np.empty(n_steps + 1, STATE_DTYPE)
+    obs = np.empty((n_steps + 1, NMOTION))
+    x0 = ShipState(u=vessel.service_speed, propeller=n_sp).to_record()
     best = math.inf
     for i in range(repeats + 1):
         x = x0.copy()
         t0 = time.perf_counter()
-        done, code = simulate(x, 0.0, dt, rudder, prop, vp, ep, waves, lf, obs)
+        done, code = simulate(x[0], 0.0, dt, rudder, prop, vp, ep, lf, obs)
         el = time.perf_counter() - t0
-        if code != 0 or done != n_steps:
+        if code != CODES.running or done != n_steps:
             raise SystemExit(f"benchmark run diverged: code {code} after {done} steps")
         if i > 0:  # run 0 compiles / loads the cache
             best = min(best, el)
@@ -53,16 +57,19 @@ def main(repeats: int = 7) -> dict[str, float]:
     for i in range(m):
         sim.step(float(rudder[i]), n_sp)
     py_rate = m / (time.perf_counter() - t0)
+    baseline = scalar_baseline()
     result = {
         "vessel": vessel.name,
         "environment": env.name,
         "dt_s": dt,
         "steps": n_steps,
-        "wave_components": int(waves.shape[0]),
+        "wave_components": int(ep.waves.omega.shape[0]),
         "wall_s": best,
         "steps_per_s": n_steps / best,
         "realtime_factor": 3600.0 / best,
         "python_step_per_s": py_rate,
+        "baseline_steps_per_s": baseline,
+        "ratio_to_baseline": n_steps / best / baseline,
     }
     print(f"KVLCC2, main environment, {n_steps} RK4 steps of {dt} s + observation: best {best * 1e3:.2f} ms")
     print(f"Simulator.step from Python: {py_rate:,.0f} steps/s")

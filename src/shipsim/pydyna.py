@@ -149,9 +149,9 @@ class Simulation:
             # pydyna's rudder sign is the model frame's (positive turns to starboard)
             rudder = model_rudder_to_interface(float(ship.rudders["0"].dem_angle))
             self.simulator.step(rudder, float(ship.thrusters["0"].dem_rotation))
-            st = self.simulator.state
-            ship.rudders["0"].angle = interface_rudder_to_model(st.rudder)
-            ship.thrusters["0"].rotation = st.propeller
+            reported = self.simulator.state
+            ship.rudders["0"].angle = interface_rudder_to_model(reported.rudder)
+            ship.thrusters["0"].rotation = reported.propeller
 
 
 def create_simulation(
@@ -211,9 +211,9 @@ class TextReport:
         theta = ship.angular_position[2]
         u, v, _ = ship.linear_velocity
         r = ship.angular_velocity[2]
-        st = ship._sim.state
-        self._fh.write(f"{t:.3f} {x:.6f} {y:.6f} {theta:.9f} {u:.6f} {v:.6f} {r:.9f} {st.rudder:.6f} "
-                       f"{st.propeller:.6f}\n")
+        reported = ship._sim.state
+        self._fh.write(f"{t:.3f} {x:.6f} {y:.6f} {theta:.9f} {u:.6f} {v:.6f} {r:.9f} {reported.rudder:.6f} "
+                       f"{reported.propeller:.6f}\n")
 
     def close(self) -> None:
         if self._fh is not None:

@@ -366,7 +366,8 @@ class LiveRun:
 def timeseries_frame(rows: np.ndarray) -> pd.DataFrame:
     """A time series DataFrame (columns :data:`shipsim.signals.COLUMNS`, integer columns as int64) from history
     rows (records of :data:`shipsim.signals.ROW_DTYPE`); the rows are copied."""
-    df = pd.DataFrame(np.array(rows, copy=True), columns=list(COLUMNS))
+    flat = np.ascontiguousarray(rows).view(np.float64).reshape(len(rows), len(COLUMNS))  # every field is float64
+    df = pd.DataFrame(flat.copy(), columns=list(COLUMNS))
     for col in INTEGER_COLUMNS:
         df[col] = df[col].astype(np.int64)
     return df

@@ -38,8 +38,8 @@ from shipsim.environment.config import Environment
 from shipsim.environment.params import EnvironmentParams, environment_params
 from shipsim.environment.waves import drift_loads, wf_motion
 from shipsim.errors import InputError, SimulationDivergedError
-from shipsim.numerics import clip, rotate, sincos
-from shipsim.state import MOTION, MOTION_DTYPE, NMOTION, STATE_DTYPE, STATE_FIELDS, Record, ShipState
+from shipsim.numerics import FastCall, clip, rotate, sincos
+from shipsim.state import MOTION, MOTION_DTYPE, MOTION_FIELDS, NMOTION, STATE_DTYPE, STATE_FIELDS, Record, ShipState
 from shipsim.status import CODES, RunStatus
 from shipsim.vessel.config import Vessel
 from shipsim.vessel.mmg import mmg_accelerations, mmg_forces
@@ -60,7 +60,7 @@ _body_to_model = numba.njit(cache=True)(interface_body_to_model)
 _body_to_interface = numba.njit(cache=True)(model_body_to_interface)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def rhs(
     c_th: float, s_th: float, u: float, v: float, r: float, delta: float, n: float, vp: VesselParams,
     ep: EnvironmentParams,
@@ -177,7 +177,7 @@ def advance(state: Record, dt: float, rudder_cmd: float, propeller_cmd: float, v
     return CODES.running
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def observe(state: Record, t: float, vp: VesselParams, ep: EnvironmentParams, out: np.ndarray) -> None:
     """Write the reported motion vector (x, y, theta, u, v, r; :data:`~shipsim.state.MOTION` order) into
     ``out``: the LF state plus the first-order wave motion at time ``t`` (s).
@@ -210,7 +210,7 @@ def observe(state: Record, t: float, vp: VesselParams, ep: EnvironmentParams, ou
     out[MOTION.r] = r + v_yaw
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def copy_state(src: Record, dst: Record) -> None:
     """Copy every field of one :data:`~shipsim.state.STATE_DTYPE` record into another."""
     dst.x = src.x
@@ -246,6 +246,24 @@ def simulate(
         copy_state(state, lf_out[i + 1])
         observe(state, t, vp, ep, obs_out[i + 1])
     return n, CODES.running
+
+
+@numba.njit(cache=True)
+def step_and_observe(state: np.ndarray, obs: np.ndarray, t_next: float, dt: float, rudder_cmd: float,
+                     propeller_cmd: float, vp: VesselParams, ep: EnvironmentParams) -> int:
+    """:func:`advance` the one record of ``state`` (a one-element STATE_DTYPE array), then, unless it diverged,
+    :func:`observe` it at ``t_next`` into ``obs``: one call for :meth:`Simulator.step` (the parameters are
+    unboxed once).  Returns :func:`advance`'s code."""
+    code = advance(state[0], dt, rudder_cmd, propeller_cmd, vp, ep)
+    if code == CODES.running:
+        observe(state[0], t_next, vp, ep, obs)
+    return code
+
+
+@numba.njit(cache=True)
+def observe_state(state: np.ndarray, t: float, vp: VesselParams, ep: EnvironmentParams, obs: np.ndarray) -> None:
+    """:func:`observe` the one record of ``state`` (a one-element STATE_DTYPE array) at ``t`` into ``obs``."""
+    observe(state[0], t, vp, ep, obs)
 
 
 def plant_params(vessel: Vessel, environment: Environment, seed: int) -> PlantParams:
@@ -294,6 +312,8 @@ class Simulator:
         """The kernels' records of the vessel and the environment (:class:`PlantParams`)."""
         self._state = np.zeros(1, STATE_DTYPE)
         self._obs = np.zeros(NMOTION)
+        self._step_fn = FastCall(step_and_observe)
+        self._observe_fn = FastCall(observe_state)
         self._time = 0.0
         self._steps = 0
         self._status = RunStatus.RUNNING
@@ -304,7 +324,7 @@ class Simulator:
         self.reset()
 
     def _observe(self) -> None:
-        observe(self._state[0], self._time, self.params.vessel, self.params.environment, self._obs)
+        self._observe_fn(self._state, self._time, self.params.vessel, self.params.environment, self._obs)
 
     # ---- state ----
     def reset(self, initial_state: ShipState | None = None) -> ShipState:
@@ -348,13 +368,9 @@ class Simulator:
     @property
     def state(self) -> ShipState:
         """The reported state (LF + wave-frequency motion) at :attr:`time`."""
-        o = self._obs
-        rec = self._state[0]
-        return ShipState(
-            x=float(o[MOTION.x]), y=float(o[MOTION.y]), theta=float(o[MOTION.theta]), u=float(o[MOTION.u]),
-            v=float(o[MOTION.v]), r=float(o[MOTION.r]), time=self._time, rudder=float(rec["rudder"]),
-            propeller=float(rec["propeller"]),
-        )
+        lf = self._state[0]
+        return ShipState(**dict(zip(MOTION_FIELDS, self._obs.tolist(), strict=True)), time=self._time,
+                         rudder=float(lf["rudder"]), propeller=float(lf["propeller"]))
 
     @property
     def lf_record(self) -> Record:
@@ -396,7 +412,9 @@ class Simulator:
         n = _check_finite("propeller_cmd", propeller_cmd)
         if self._status is not RunStatus.RUNNING:
             raise SimulationDivergedError(f"the run has stopped ({self._status.value}); call reset() first")
-        code = advance(self._state[0], self.dt, d, n, self.params.vessel, self.params.environment)
+        t_next = self._t0 + (self._steps + 1) * self.dt
+        code = self._step_fn(self._state, self._obs, t_next, self.dt, d, n, self.params.vessel,
+                             self.params.environment)
         if code != CODES.running:
             self._status = RunStatus.from_code(code)
             raise SimulationDivergedError(
@@ -405,8 +423,7 @@ class Simulator:
                 f"time"
             )
         self._steps += 1
-        self._time = self._t0 + self._steps * self.dt
-        self._observe()
+        self._time = t_next
         rep = self.state
         if self.record:
             self.history.append(rep)

@@ -142,7 +142,7 @@ def drift_sum(components: WaveComponents, draft: float) -> float:
     return float(np.sum(a * a * (1.0 - np.exp(-2.0 * k * draft))))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def drift_loads(c: float, s: float, s_drift: float, rho: float, length: float, beam: float) -> tuple[float, float]:
     """Mean second-order drift (X forward, Y to port), N, for waves travelling at chi CCW from the bow.
 

@@ -56,6 +56,7 @@ from shipsim.gnc.navigation import (
     filter_step,
     sensor_step,
 )
+from shipsim.numerics import FastCall
 from shipsim.state import MOTION, NMOTION, Record
 
 
@@ -142,6 +143,7 @@ class Autopilot:
         self._sensed = np.zeros(NMOTION)
         self._filt = np.zeros(NMOTION)
         self._z = np.zeros(NMOTION)
+        self._kernel = FastCall(autopilot_step)
 
     @classmethod
     def from_settings(
@@ -193,7 +195,7 @@ class Autopilot:
         if t.shape != (NMOTION,) or not np.all(np.isfinite(t)):
             raise ValueError(f"true6: expected 6 finite values (x, y, theta, u, v, r), got {t!r}")
         self._z[:] = self.sensor.rng.standard_normal(NMOTION)
-        c = autopilot_step(self.kernel_params(), self.kernel_state(), t, self._z, self._sensed, self._filt)
+        c = self._kernel(self.kernel_params(), self.kernel_state(), t, self._z, self._sensed, self._filt)
         return AutopilotOutput(
             rudder=float(c.rudder), propeller=float(c.propeller), thrust=float(c.thrust),
             sensed=self._sensed.copy(), filtered=self._filt.copy(), guidance=c.guidance,

@@ -38,6 +38,7 @@ from pydantic import Field
 from shipsim.conventions import wrap_pi
 from shipsim.gnc._base import check_finite
 from shipsim.models import StrictModel
+from shipsim.numerics import FastCall
 from shipsim.state import Record
 
 # ---------------------------------------------------------------------------------------------- yaw PID
@@ -145,6 +146,7 @@ class YawController:
         self.kernel_params = self.params.kernel_params()
         self.state_array = np.zeros(1, YAW_STATE_DTYPE)
         """The block's state: one :data:`YAW_STATE_DTYPE` record."""
+        self._kernel = FastCall(yaw_step)
 
     def reset(self) -> None:
         """Clear the integrator and the previous error (the next step has zero derivative)."""
@@ -153,7 +155,7 @@ class YawController:
     def step(self, theta: float, r: float, theta_d: float) -> float:
         """Rudder command (rad) from filtered yaw (rad), yaw rate (rad/s) and desired yaw (rad)."""
         check_finite("YawController.step", theta, r, theta_d)
-        return float(yaw_step(self.kernel_params, self.state_array[0], float(theta), float(r), float(theta_d)))
+        return float(self._kernel(self.kernel_params, self.state_array[0], float(theta), float(r), float(theta_d)))
 
     @property
     def integral(self) -> float:
@@ -354,6 +356,7 @@ class SurgeController:
         self.kernel_params = self.params.kernel_params()
         self.state_array = np.zeros(1, SURGE_STATE_DTYPE)
         """The block's state: one :data:`SURGE_STATE_DTYPE` record."""
+        self._kernel = FastCall(surge_step)
         self.reset()
 
     def reset(self) -> None:
@@ -366,7 +369,7 @@ class SurgeController:
     ) -> float:
         """Thrust command (N); see the module docstring for the inputs."""
         check_finite("SurgeController.step", u, v, theta, u_d, leg_index, leg_length, leg_angle)
-        return float(surge_step(
+        return float(self._kernel(
             self.kernel_params, self.state_array[0], float(u), float(v), float(theta), float(u_d),
             float(leg_index), float(leg_length), float(leg_angle),
         ))
@@ -476,6 +479,7 @@ class ThrustAllocation:
     def __init__(self, params: AllocationParams | None = None) -> None:
         self.params = params if params is not None else AllocationParams()
         self.kernel_params = self.params.kernel_params()
+        self._kernel = FastCall(allocation_step)
 
     def reset(self) -> None:
         """Nothing to clear (stateless); kept for the uniform block contract."""
@@ -483,4 +487,4 @@ class ThrustAllocation:
     def step(self, tau: float, u: float) -> float:
         """Propeller command (rev/s) for thrust ``tau`` (N) at filtered surge ``u`` (m/s)."""
         check_finite("ThrustAllocation.step", tau, u)
-        return float(allocation_step(self.kernel_params, float(tau), float(u)))
+        return float(self._kernel(self.kernel_params, float(tau), float(u)))

@@ -35,6 +35,7 @@ from pydantic import Field, model_validator
 from shipsim.conventions import wrap_2pi
 from shipsim.gnc._base import check_finite
 from shipsim.models import StrictModel
+from shipsim.numerics import FastCall
 from shipsim.state import Record
 from shipsim.waypoints import check_waypoints
 
@@ -206,6 +207,7 @@ class LosGuidance:
         self.params = params if params is not None else GuidanceParams()
         self.state_array = np.zeros(1, GUIDANCE_STATE_DTYPE)
         """The block's state: one :data:`GUIDANCE_STATE_DTYPE` record."""
+        self._kernel = FastCall(guidance_step)
         self.reset(waypoints)
 
     @property
@@ -223,8 +225,9 @@ class LosGuidance:
     def step(self, x: float, y: float, theta: float, u: float, v: float) -> GuidanceOutput:
         """Setpoints for the (filtered) state; see :class:`GuidanceOutput`."""
         check_finite("LosGuidance.step", x, y, theta, u, v)
-        return guidance_step(self.kernel_params, self.state_array[0], float(x), float(y), float(theta), float(u),
-                             float(v))
+        out: GuidanceOutput = self._kernel(self.kernel_params, self.state_array[0], float(x), float(y),
+                                           float(theta), float(u), float(v))
+        return out
 
     @property
     def waypoint_index(self) -> int:

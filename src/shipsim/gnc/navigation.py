@@ -38,6 +38,7 @@ from scipy import signal
 from shipsim.conventions import wrap_2pi, wrap_pi
 from shipsim.gnc._base import check_finite
 from shipsim.models import StrictModel
+from shipsim.numerics import FastCall
 from shipsim.state import MOTION, NMOTION, Record
 
 # ------------------------------------------------------------------------------------------- sensors
@@ -117,6 +118,7 @@ class GpsImuSensor:
         self.params = params if params is not None else SensorParams()
         self.kernel_params = self.params.kernel_params()
         self._out = np.zeros(NMOTION)
+        self._kernel = FastCall(sensor_step)
         self.seed = seed
         self.rng = np.random.default_rng(seed)
 
@@ -128,12 +130,12 @@ class GpsImuSensor:
 
     def step(self, true6: np.ndarray) -> np.ndarray:
         """Sensed (x, y, theta, u, v, r) for the true state (x, y, theta, u, v, r); returns a new array."""
-        t = np.asarray(true6, dtype=np.float64)
+        t = np.ascontiguousarray(true6, dtype=np.float64)
         if t.shape != (NMOTION,):
             raise ValueError(f"true6: expected 6 values (x, y, theta, u, v, r), got shape {t.shape}")
         check_finite("GpsImuSensor.step", *t.tolist())
         z = self.rng.standard_normal(NMOTION)
-        sensor_step(self.kernel_params, t, z, self._out)
+        self._kernel(self.kernel_params, t, z, self._out)
         return self._out.copy()
 
 
@@ -259,6 +261,7 @@ class StateFilter:
         self.state_array = np.zeros(1, FILTER_STATE_DTYPE)
         """The block's state: one :data:`FILTER_STATE_DTYPE` record."""
         self._out = np.zeros(NMOTION)
+        self._kernel = FastCall(filter_step)
 
     @property
     def sos(self) -> np.ndarray:
@@ -271,11 +274,11 @@ class StateFilter:
 
     def step(self, meas6: np.ndarray) -> np.ndarray:
         """Filtered (x, y, theta, u, v, r) for one sensed sample; returns a new array."""
-        m = np.asarray(meas6, dtype=np.float64)
+        m = np.ascontiguousarray(meas6, dtype=np.float64)
         if m.shape != (NMOTION,):
             raise ValueError(f"meas6: expected 6 values (x, y, theta, u, v, r), got shape {m.shape}")
         check_finite("StateFilter.step", *m.tolist())
-        filter_step(self.kernel_params, self.state_array[0], m, self._out)
+        self._kernel(self.kernel_params, self.state_array[0], m, self._out)
         return self._out.copy()
 
     def frequency_response(self, f_hz: np.ndarray) -> np.ndarray:

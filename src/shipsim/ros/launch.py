@@ -284,10 +284,10 @@ class Launch:
         req = _request(self.scenario)
         assert self._waypoints_pub is not None
         self._waypoints_pub.write(req["waypoints"])
-        sp = clients["/init_setpoints"].call(**req)
-        req["surge"] = sp.surge
+        setpoints = clients["/init_setpoints"].call(**req)
+        req["surge"] = setpoints.surge
         sc_resp = clients["/init_surge_control"].call(**req)
-        req["yaw"] = sp.yaw
+        req["yaw"] = setpoints.yaw
         yc_resp = clients["/init_yaw_control"].call(**req)
         req["surge"], req["yaw"] = sc_resp.surge, yc_resp.yaw
         self._t_start = time.monotonic()

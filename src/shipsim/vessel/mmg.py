@@ -27,7 +27,7 @@ U_MIN = 0.05
 """Floor of the relative speed U (m/s) in the non-dimensional hull terms (the MMG model is a cruising model)."""
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def propeller_thrust(
     u: float, beta: float, r_dash: float, n: float, p: PropellerParams, rho: float
 ) -> tuple[float, float, float]:
@@ -71,7 +71,7 @@ def propeller_thrust(
     return x_p, kt, u_p
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def mmg_forces(u: float, v_m: float, r: float, delta: float, n: float, vp: VesselParams) -> tuple[float, float, float]:
     """Hull + propeller + rudder forces (X, Y N; N m about midship), model frame, relative velocities.
 
@@ -132,7 +132,7 @@ def mmg_forces(u: float, v_m: float, r: float, delta: float, n: float, vp: Vesse
     return x_h + x_p + x_r, y_h + y_r, n_h + n_r
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def mmg_accelerations(
     u: float, v_m: float, r: float, X: float, Y: float, N: float, h: HullParams
 ) -> tuple[float, float, float]:

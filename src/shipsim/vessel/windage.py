@@ -20,7 +20,7 @@ import numba
 from shipsim.vessel.params import WindageParams
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def wind_loads(ua: float, va: float, rho_air: float, w: WindageParams) -> tuple[float, float, float]:
     """Wind loads (X forward N, Y to port N, N counterclockwise N m about midship), interface body frame.
 

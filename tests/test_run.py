@@ -157,3 +157,26 @@ def test_lowpass_follows_the_noise_switch_by_default() -> None:
     forced = load_scenario("case01").model_copy(
         update={"autopilot": load_scenario("case01").autopilot.model_copy(update={"lowpass_filter": True})})
     assert LiveRun(forced).autopilot.filter.params.lowpass
+
+
+def test_the_compiled_loop_is_loaded_from_numba_s_cache(tmp_path):
+    """Kernel records (NamedTuples, structured dtypes) keep ``cache=True`` working: a second process finds the
+    closed loop and the autopilot in the on-disk cache the first one wrote (oracle: numba's own cache counters)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import json\n"
+        "from shipsim.run import LiveRun, closed_loop\n"
+        "from shipsim.scenario import load_scenario\n"
+        "LiveRun(load_scenario('case03')).advance(20)\n"
+        "s = closed_loop.stats\n"
+        "print(json.dumps({'hits': len(s.cache_hits), 'misses': len(s.cache_misses)}))\n"
+    )
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    runs = [json.loads(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                                      check=True, timeout=600).stdout.strip().splitlines()[-1]) for _ in range(2)]
+    assert runs[0] == {"hits": 0, "misses": 1}  # compiled (and written to the cache) by the first process
+    assert runs[1] == {"hits": 1, "misses": 0}  # loaded from it by the second

@@ -39,7 +39,7 @@ from shipsim.environment.params import EnvironmentParams, environment_params
 from shipsim.environment.waves import drift_loads, wf_motion
 from shipsim.errors import InputError, SimulationDivergedError
 from shipsim.numerics import FastCall, clip, rotate, sincos
-from shipsim.state import MOTION, MOTION_DTYPE, MOTION_FIELDS, NMOTION, STATE_DTYPE, STATE_FIELDS, Record, ShipState
+from shipsim.state import MOTION, MOTION_DTYPE, NMOTION, STATE_DTYPE, STATE_FIELDS, Record, ShipState
 from shipsim.status import CODES, RunStatus
 from shipsim.vessel.config import Vessel
 from shipsim.vessel.mmg import mmg_accelerations, mmg_forces
@@ -249,21 +249,34 @@ def simulate(
 
 
 @numba.njit(cache=True)
-def step_and_observe(state: np.ndarray, obs: np.ndarray, t_next: float, dt: float, rudder_cmd: float,
-                     propeller_cmd: float, vp: VesselParams, ep: EnvironmentParams) -> int:
-    """:func:`advance` the one record of ``state`` (a one-element STATE_DTYPE array), then, unless it diverged,
-    :func:`observe` it at ``t_next`` into ``obs``: one call for :meth:`Simulator.step` (the parameters are
-    unboxed once).  Returns :func:`advance`'s code."""
-    code = advance(state[0], dt, rudder_cmd, propeller_cmd, vp, ep)
-    if code == CODES.running:
-        observe(state[0], t_next, vp, ep, obs)
-    return code
+def report(state: np.ndarray, t: float, vp: VesselParams, ep: EnvironmentParams, reported: np.ndarray) -> None:
+    """Write the REPORTED state of the one record of ``state`` (a one-element STATE_DTYPE array) at ``t`` into the
+    one record of ``reported``: :func:`observe`'s pose and velocities with the achieved rudder and propeller."""
+    m = MOTION
+    s = state[0]
+    out = reported[0]
+    obs = np.empty(NMOTION)
+    observe(s, t, vp, ep, obs)
+    out.x = obs[m.x]
+    out.y = obs[m.y]
+    out.theta = obs[m.theta]
+    out.u = obs[m.u]
+    out.v = obs[m.v]
+    out.r = obs[m.r]
+    out.rudder = s.rudder
+    out.propeller = s.propeller
 
 
 @numba.njit(cache=True)
-def observe_state(state: np.ndarray, t: float, vp: VesselParams, ep: EnvironmentParams, obs: np.ndarray) -> None:
-    """:func:`observe` the one record of ``state`` (a one-element STATE_DTYPE array) at ``t`` into ``obs``."""
-    observe(state[0], t, vp, ep, obs)
+def step_and_report(state: np.ndarray, reported: np.ndarray, t_next: float, dt: float, rudder_cmd: float,
+                    propeller_cmd: float, vp: VesselParams, ep: EnvironmentParams) -> int:
+    """:func:`advance` the one record of ``state`` (a one-element STATE_DTYPE array), then, unless it diverged,
+    :func:`report` it at ``t_next``: one call for :meth:`Simulator.step` (the parameters are unboxed once).
+    Returns :func:`advance`'s code."""
+    code = advance(state[0], dt, rudder_cmd, propeller_cmd, vp, ep)
+    if code == CODES.running:
+        report(state, t_next, vp, ep, reported)
+    return code
 
 
 def plant_params(vessel: Vessel, environment: Environment, seed: int) -> PlantParams:
@@ -311,9 +324,9 @@ class Simulator:
         self.params = plant_params(vessel, environment, self.seed)
         """The kernels' records of the vessel and the environment (:class:`PlantParams`)."""
         self._state = np.zeros(1, STATE_DTYPE)
-        self._obs = np.zeros(NMOTION)
-        self._step_fn = FastCall(step_and_observe)
-        self._observe_fn = FastCall(observe_state)
+        self._reported = np.zeros(1, STATE_DTYPE)  # the reported state (LF + wave motion, achieved actuators)
+        self._step_fn = FastCall(step_and_report)
+        self._report_fn = FastCall(report)
         self._time = 0.0
         self._steps = 0
         self._status = RunStatus.RUNNING
@@ -324,7 +337,7 @@ class Simulator:
         self.reset()
 
     def _observe(self) -> None:
-        self._observe_fn(self._state, self._time, self.params.vessel, self.params.environment, self._obs)
+        self._report_fn(self._state, self._time, self.params.vessel, self.params.environment, self._reported)
 
     # ---- state ----
     def reset(self, initial_state: ShipState | None = None) -> ShipState:
@@ -368,9 +381,7 @@ class Simulator:
     @property
     def state(self) -> ShipState:
         """The reported state (LF + wave-frequency motion) at :attr:`time`."""
-        lf = self._state[0]
-        return ShipState(**dict(zip(MOTION_FIELDS, self._obs.tolist(), strict=True)), time=self._time,
-                         rudder=float(lf["rudder"]), propeller=float(lf["propeller"]))
+        return ShipState.from_values(self._reported[0].tolist(), self._time)
 
     @property
     def lf_record(self) -> Record:
@@ -384,7 +395,7 @@ class Simulator:
     @property
     def lf_state(self) -> ShipState:
         """The low-frequency manoeuvring state at :attr:`time`."""
-        return ShipState.from_record(self._state, self._time)
+        return ShipState.from_values(self._state[0].tolist(), self._time)
 
     def set_lf_state(self, state: ShipState) -> None:
         """Overwrite the current LF state (pose, velocities and actuators) without resetting time or history."""
@@ -413,7 +424,7 @@ class Simulator:
         if self._status is not RunStatus.RUNNING:
             raise SimulationDivergedError(f"the run has stopped ({self._status.value}); call reset() first")
         t_next = self._t0 + (self._steps + 1) * self.dt
-        code = self._step_fn(self._state, self._obs, t_next, self.dt, d, n, self.params.vessel,
+        code = self._step_fn(self._state, self._reported, t_next, self.dt, d, n, self.params.vessel,
                              self.params.environment)
         if code != CODES.running:
             self._status = RunStatus.from_code(code)

@@ -62,12 +62,12 @@ class ShipState:
     """Sway velocity, positive to port, m/s."""
     r: float = 0.0
     """Yaw rate, positive counterclockwise, rad/s."""
-    time: float = 0.0
-    """Simulation time, s."""
     rudder: float = 0.0
     """Achieved rudder angle, rad (positive turns the ship to port)."""
     propeller: float = 0.0
     """Achieved propeller rotation, rev/s."""
+    time: float = 0.0
+    """Simulation time, s."""
 
     def to_record(self) -> np.ndarray:
         """This state as a one-element array of :data:`STATE_DTYPE` (time excluded); ``[0]`` is the record."""
@@ -82,7 +82,14 @@ class ShipState:
         r = rec[0] if isinstance(rec, np.ndarray) else rec
         return cls(time=float(time), **{name: float(r[name]) for name in STATE_FIELDS})
 
+    @classmethod
+    def from_values(cls, values: tuple[float, ...], time: float) -> ShipState:
+        """Build from the values of a :data:`STATE_DTYPE` record in field order (``record.tolist()``), fast."""
+        return cls(*values, time)  # type: ignore[arg-type,call-arg]
+
     @property
     def speed(self) -> float:
         """Speed over ground through the water frame, sqrt(u^2 + v^2), m/s."""
         return float(np.hypot(self.u, self.v))
+
+assert tuple(ShipState.__dataclass_fields__) == (*STATE_FIELDS, "time"), "ShipState is STATE_FIELDS, then time"

@@ -325,8 +325,7 @@ class Simulator:
         """The kernels' records of the vessel and the environment (:class:`PlantParams`)."""
         self._state = np.zeros(1, STATE_DTYPE)
         self._reported = np.zeros(1, STATE_DTYPE)  # the reported state (LF + wave motion, achieved actuators)
-        self._step_fn = FastCall(step_and_report)
-        self._report_fn = FastCall(report)
+        self._step_fn = FastCall(step_and_report)  # bound on the first step (a run of the compiled loop has none)
         self._time = 0.0
         self._steps = 0
         self._status = RunStatus.RUNNING
@@ -337,7 +336,7 @@ class Simulator:
         self.reset()
 
     def _observe(self) -> None:
-        self._report_fn(self._state, self._time, self.params.vessel, self.params.environment, self._reported)
+        report(self._state, self._time, self.params.vessel, self.params.environment, self._reported)
 
     # ---- state ----
     def reset(self, initial_state: ShipState | None = None) -> ShipState:

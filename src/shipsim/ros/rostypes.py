@@ -157,12 +157,3 @@ def msg_type(name: str, precise: bool = False) -> Any:
 def srv_types(name: str) -> tuple[Any, Any]:
     """Shorthand: the (request, response) IdlStructs of service ``name``."""
     return factory().srv(name)
-
-
-def to_plain(obj: Any) -> Any:
-    """An IdlStruct instance -> nested dicts and lists (for JSON, CSV, comparisons)."""
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return {f.name: to_plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
-    if isinstance(obj, list | tuple):
-        return [to_plain(v) for v in obj]
-    return obj

@@ -6,15 +6,17 @@ field for field.  Units: metres, radians, m/s, rad/s (the interface frame of ``s
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
-Finite = Annotated[float, Field(allow_inf_nan=False)]
+from shipsim.models import Finite, StrictModel
 
 
-class _Body(BaseModel):
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+class _Body(StrictModel):
+    """A request body: the strict base model, and no NaN or infinity in any float (JSON has none)."""
+
+    model_config = ConfigDict(**StrictModel.model_config, allow_inf_nan=False)
 
 
 class Position(_Body):

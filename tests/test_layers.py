@@ -50,8 +50,8 @@ def test_the_interfaces_package_imports_nothing_above_it():
 LAYERS: tuple[frozenset[str], ...] = (
     frozenset({"errors", "conventions", "numerics", "models", "status", "signals", "jsonsafe", "resources", "state",
                "waypoints"}),
-    frozenset({"vessel", "environment", "gnc", "scenario", "metrics", "interfaces", "plots"}),
-    frozenset({"simulator"}),
+    frozenset({"vessel", "environment", "gnc", "metrics", "interfaces", "plots"}),
+    frozenset({"simulator", "scenario"}),
     frozenset({"maneuvers", "pydyna", "results"}),
     frozenset({"run", "record"}),
     frozenset({"campaign"}),

@@ -135,7 +135,8 @@ def build_blocks(scenario: Scenario, seed: int | None = None) -> RunBlocks:
     if run_seed < 0:
         raise ConfigError(f"seed: must be >= 0, got {run_seed}")
     vessel = load_vessel(scenario.vessel)
-    environment = load_environment(scenario.environment)
+    environment = (scenario.environment if isinstance(scenario.environment, Environment)
+                   else load_environment(scenario.environment))
     wave_seed, sensor_seed = component_seeds(run_seed)
     simulator = Simulator(vessel, environment, dt=scenario.dt, seed=wave_seed, record=False)
     ini = scenario.initial

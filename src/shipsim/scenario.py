@@ -15,6 +15,7 @@ from typing import Annotated, Any
 from pydantic import Field, field_validator, model_validator
 
 from shipsim import resources
+from shipsim.environment.config import Environment
 from shipsim.errors import ConfigError
 from shipsim.models import Finite, StrictModel
 
@@ -79,7 +80,10 @@ class Scenario(StrictModel):
     name: str = "scenario"
     description: str = ""
     vessel: str = "tanker_l186"
-    environment: str = "main"
+    environment: str | Environment = Field(
+        default="main",
+        description="a built-in environment's name, a TOML file's path, or the environment itself (a table)",
+    )
     initial: InitialState = InitialState()
     waypoints: list[Waypoint] = Field(min_length=1)
     R_w: Finite = Field(default=50.0, ge=0.0, description="acceptance radius, m")

@@ -115,7 +115,7 @@ def check_names_and_speeds(scn: Scenario, prefix: str = "scenario") -> Scenario:
     if scn.vessel not in vessels:
         errors.append((f"{p}vessel", f"{scn.vessel!r} is not a built-in vessel ({', '.join(vessels)})"))
     envs = environment_names()
-    if scn.environment not in envs:
+    if isinstance(scn.environment, str) and scn.environment not in envs:  # a table in the body is data, not a path
         errors.append((f"{p}environment", f"{scn.environment!r} is not a built-in environment ({', '.join(envs)})"))
     steps = scn.time_limit_s / scn.dt
     if steps > MAX_STEPS:

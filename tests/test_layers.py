@@ -54,7 +54,7 @@ LAYERS: tuple[frozenset[str], ...] = (
     frozenset({"simulator", "scenario"}),
     frozenset({"maneuvers", "pydyna", "results"}),
     frozenset({"run", "record"}),
-    frozenset({"campaign"}),
+    frozenset({"campaign", "studies"}),
     frozenset({"ros", "web"}),
     frozenset({"cli"}),
 )

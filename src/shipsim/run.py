@@ -69,6 +69,7 @@ def build_autopilot(scenario: Scenario, vessel: Vessel, sensor_seed: int) -> Aut
             sensor_noise=scenario.sensor_noise, seed=sensor_seed, R_los=ap.R_los, yaw_Kp=ap.yaw_Kp,
             yaw_Kd=ap.yaw_Kd, yaw_Ki=ap.yaw_Ki, surge_phi=ap.surge_phi, surge_F=ap.surge_F,
             wave_filter=ap.wave_filter, lowpass_filter=ap.lowpass_on(scenario.sensor_noise), dt=scenario.dt,
+            end_at_final_line=ap.end_at_final_line,
         )
     except ValueError as exc:  # pydantic's ValidationError is a ValueError
         raise ConfigError(f"scenario {scenario.name!r}: autopilot settings: {exc}") from None

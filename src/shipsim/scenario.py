@@ -49,6 +49,9 @@ class AutopilotSettings(StrictModel):
     surge_phi: Finite | None = Field(default=None, gt=0.0, description="sliding-mode boundary layer, m/s")
     surge_F: Finite | None = Field(default=None, ge=0.0, description="sliding-mode uncertainty bound, m/s^2")
     wave_filter: bool = Field(default=True, description="notch wave filter on")
+    end_at_final_line: bool = Field(
+        default=False, description="the run also finishes once the ship passes the line through the final waypoint "
+        "orthogonal to the last leg (channel studies); the monograph's runs need R_w_final")
     lowpass_filter: bool | None = Field(
         default=None,
         description="Butterworth low-pass noise filter on; default (None): on exactly when sensor_noise is on, as "

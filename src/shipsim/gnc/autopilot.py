@@ -151,12 +151,12 @@ class Autopilot:
         sensor_noise: bool = True, seed: int | None = 0, R_los: float | None = None,
         yaw_Kp: float | None = None, yaw_Kd: float | None = None, yaw_Ki: float | None = None,
         surge_phi: float | None = None, surge_F: float | None = None,
-        wave_filter: bool = True, lowpass_filter: bool = True, dt: float = 0.1,
+        wave_filter: bool = True, lowpass_filter: bool = True, dt: float = 0.1, end_at_final_line: bool = False,
     ) -> Autopilot:
         """The monograph's autopilot for ``vessel`` (L_pp, mass, X_udot, X_uu, propeller, rudder) and a
         waypoint table (start point first); ``None`` keeps each default.  The names follow the scenario's
         ``[autopilot]`` table."""
-        gkw: dict[str, object] = {"R_w": R_w, "R_w_final": R_w_final}
+        gkw: dict[str, object] = {"R_w": R_w, "R_w_final": R_w_final, "end_at_final_line": end_at_final_line}
         if R_los is not None:
             gkw["R_los"] = R_los
         ykw = {k: v for k, v in (("Kp", yaw_Kp), ("Kd", yaw_Kd), ("Ki", yaw_Ki)) if v is not None}

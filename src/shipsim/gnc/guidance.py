@@ -56,6 +56,11 @@ class GuidanceParams(StrictModel):
     R_los: float = Field(default=2.0 * DEFAULT_L_PP, gt=0.0, description="LOS circle radius, m (eq. 2.12: 2 L_pp)")
     R_w: float = Field(default=50.0, ge=0.0, description="acceptance radius of intermediate waypoints, m")
     R_w_final: float = Field(default=50.0, ge=0.0, description="acceptance radius of the final waypoint, m (<= R_w)")
+    end_at_final_line: bool = Field(
+        default=False,
+        description="also finish once the ship has passed the line through the final waypoint orthogonal to the "
+        "last leg (a channel study's end of the channel; the monograph needs R_w_final)",
+    )
 
     @model_validator(mode="after")
     def _final_inside(self) -> GuidanceParams:
@@ -72,7 +77,7 @@ class GuidanceParams(StrictModel):
 
     def kernel_params(self, waypoints: np.ndarray) -> GuidanceKernelParams:
         """The kernel's record for a checked waypoint table (:func:`shipsim.waypoints.check_waypoints`)."""
-        return GuidanceKernelParams(self.R_los, self.R_w, self.R_w_final, waypoints)
+        return GuidanceKernelParams(self.R_los, self.R_w, self.R_w_final, self.end_at_final_line, waypoints)
 
 
 class GuidanceKernelParams(NamedTuple):
@@ -81,6 +86,7 @@ class GuidanceKernelParams(NamedTuple):
     R_los: float
     R_w: float
     R_w_final: float
+    end_at_final_line: bool
     waypoints: np.ndarray
 
 
@@ -166,7 +172,10 @@ def guidance_step(p: GuidanceKernelParams, s: Record, x: float, y: float, theta:
             else:
                 idx += 1
                 s.waypoint = idx
-    elif reached_waypoint(x, y, waypoints[idx, 0], waypoints[idx, 1], p.R_w_final):
+    elif reached_waypoint(x, y, waypoints[idx, 0], waypoints[idx, 1], p.R_w_final) or (
+        p.end_at_final_line and missed_waypoint(x, y, waypoints[idx - 1, 0], waypoints[idx - 1, 1],
+                                                waypoints[idx, 0], waypoints[idx, 1])
+    ):
         s.finished = True
     x0 = waypoints[idx - 1, 0]
     y0 = waypoints[idx - 1, 1]

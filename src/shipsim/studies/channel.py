@@ -1,0 +1,132 @@
+"""Channel geometry and a run's swept path along it.
+
+Chainage s (m) runs along the centreline from its first vertex; the offset d (m) of a point is its signed
+distance from the centreline, **positive to port** (left of the direction of travel along the centreline),
+measured to the nearest leg.  Points whose nearest-leg chainage falls before the first vertex or after the last
+are outside the channel's length and are not binned.
+
+The swept path of a run is the hull's waterline outline (:meth:`shipsim.vessel.Vessel.hull_outline`) at every
+step; :func:`swept_bins` reduces it, per chainage bin of ``bin_m``, to the largest excursion to port and to
+starboard (m from the centreline; an excursion to starboard is counted positive).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba
+import numpy as np
+import shapely
+
+from shipsim.studies.config import Channel
+
+
+class Centreline(NamedTuple):
+    """The centreline as the swept-path kernel takes it."""
+
+    x: np.ndarray
+    """Vertices, east, m (float64[n])."""
+    y: np.ndarray
+    """Vertices, north, m."""
+    chainage: np.ndarray
+    """Chainage of each vertex, m (0 at the first)."""
+
+
+def centreline(channel: Channel) -> Centreline:
+    """The channel's centreline vertices and their chainage."""
+    pts = np.asarray(channel.centreline, dtype=np.float64)
+    seg = np.hypot(np.diff(pts[:, 0]), np.diff(pts[:, 1]))
+    return Centreline(np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]),
+                      np.concatenate([[0.0], np.cumsum(seg)]))
+
+
+def bin_edges(channel: Channel, bin_m: float) -> np.ndarray:
+    """Chainage bin edges, m: 0, bin_m, ..., the last one at or beyond the centreline's length."""
+    length = float(centreline(channel).chainage[-1])
+    n = max(1, math.ceil(length / bin_m - 1e-9))
+    return np.arange(n + 1) * bin_m
+
+
+def bin_widths(channel: Channel, edges: np.ndarray) -> np.ndarray:
+    """The channel width (m) at each bin's middle chainage (the width of the leg it lies on)."""
+    cl = centreline(channel)
+    mid = 0.5 * (edges[:-1] + edges[1:])
+    leg = np.clip(np.searchsorted(cl.chainage, mid, side="right") - 1, 0, channel.legs - 1)
+    return np.asarray(channel.leg_widths(), dtype=np.float64)[leg]
+
+
+def channel_edges(channel: Channel) -> tuple[np.ndarray, np.ndarray]:
+    """The port and starboard channel edges as polylines float64[k, 2] (the centreline offset by half the
+    width of each leg; mitred at the bends), for plots."""
+    line = shapely.LineString(channel.centreline)
+    widths = channel.leg_widths()
+    half = 0.5 * min(widths) if len(set(widths)) > 1 else 0.5 * widths[0]
+    port = shapely.offset_curve(line, half, join_style="mitre")
+    stbd = shapely.offset_curve(line, -half, join_style="mitre")
+    return np.asarray(port.coords), np.asarray(stbd.coords)
+
+
+@numba.njit(cache=True)
+def station(px: float, py: float, cx: np.ndarray, cy: np.ndarray, cs: np.ndarray) -> tuple[float, float]:
+    """(chainage m, offset m positive to port) of point (px, py) on its nearest leg; the chainage is NaN when
+    that projection falls before the first vertex or after the last."""
+    best = math.inf
+    s_best = math.nan
+    d_best = 0.0
+    n = cx.shape[0]
+    for k in range(n - 1):
+        dx = cx[k + 1] - cx[k]
+        dy = cy[k + 1] - cy[k]
+        length = cs[k + 1] - cs[k]
+        tx = dx / length
+        ty = dy / length
+        rx = px - cx[k]
+        ry = py - cy[k]
+        a = rx * tx + ry * ty  # along the leg
+        off = -rx * ty + ry * tx  # to port of the leg
+        if a < 0.0:
+            dist = math.sqrt(rx * rx + ry * ry) if k > 0 else abs(off)
+        elif a > length:
+            ex = px - cx[k + 1]
+            ey = py - cy[k + 1]
+            dist = math.sqrt(ex * ex + ey * ey) if k < n - 2 else abs(off)
+        else:
+            dist = abs(off)
+        if dist < best:
+            best = dist
+            d_best = off
+            s = cs[k] + a
+            s_best = s if (s >= 0.0 and s <= cs[n - 1]) else math.nan
+    return s_best, d_best
+
+
+@numba.njit(cache=True)
+def swept_bins(x: np.ndarray, y: np.ndarray, theta: np.ndarray, outline: np.ndarray, cx: np.ndarray,
+               cy: np.ndarray, cs: np.ndarray, bin_m: float, port: np.ndarray, stbd: np.ndarray) -> None:
+    """Per chainage bin, the largest excursion of the hull to port (``port``, m, offset) and to starboard
+    (``stbd``, m, minus the offset) over a track: every step's hull ``outline`` (float64[m, 2] body points,
+    forward and port, m) placed at (x, y, theta).  ``port`` and ``stbd`` (float64[n_bins]) come in as -inf
+    and are raised in place; a bin the hull never reached stays -inf."""
+    nb = port.shape[0]
+    for i in range(x.shape[0]):
+        c = math.cos(theta[i])
+        s = math.sin(theta[i])
+        for j in range(outline.shape[0]):
+            f = outline[j, 0]
+            p = outline[j, 1]
+            px = x[i] + f * c - p * s
+            py = y[i] + f * s + p * c
+            ch, off = station(px, py, cx, cy, cs)
+            if ch != ch:  # NaN: outside the channel's length
+                continue
+            b = int(ch / bin_m)
+            if b >= nb:
+                b = nb - 1
+            if off > port[b]:
+                port[b] = off
+            if -off > stbd[b]:
+                stbd[b] = -off
+
+
+__all__ = ["Centreline", "bin_edges", "bin_widths", "centreline", "channel_edges", "station", "swept_bins"]

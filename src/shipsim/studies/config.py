@@ -1,0 +1,243 @@
+"""Study files: the channel, the ship, the autopilot, how many runs, and the conditions they meet (TOML, validated).
+
+A study is what a port-channel designer runs: hundreds of fast-time runs of the design ship along the access
+channel's centreline, each with its own start offset and its own draw of the conditions, from which the track
+envelope and the channel width follow (:mod:`shipsim.studies.stats`).  Unknown keys are rejected; a bad value
+is an error naming the field and the allowed range, before any run starts.
+
+Units: SI (m, m/s) except keys ending in ``_deg`` (degrees); positions are metres in the earth frame (x east,
+y north).  A sampled value is either a number (fixed) or ``[low, high]`` (drawn uniformly per run).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import Field, field_validator, model_validator
+
+from shipsim import resources
+from shipsim.models import Finite, StrictModel
+
+Pair = Annotated[list[Finite], Field(min_length=2, max_length=2)]
+
+
+def _check_range(value: float | list[float], name: str, lo: float | None = None, hi: float | None = None
+                 ) -> float | list[float]:
+    vals = value if isinstance(value, list) else [value]
+    if isinstance(value, list) and value[0] > value[1]:
+        raise ValueError(f"{name}: the range [{value[0]}, {value[1]}] has low > high")
+    for v in vals:
+        if lo is not None and v < lo:
+            raise ValueError(f"{name}: {v} is below its lower bound {lo}")
+        if hi is not None and v > hi:
+            raise ValueError(f"{name}: {v} is above its upper bound {hi}")
+    return value
+
+
+Sampled = Finite | Pair
+"""A number (fixed) or [low, high] (drawn uniformly per run)."""
+
+
+class _SampledDirectional(StrictModel):
+    toward_deg: Sampled | None = Field(default=None, description="direction of travel, deg from east CCW")
+    from_deg: Sampled | None = Field(default=None, description="nautical direction it comes from, deg from north CW")
+
+    @model_validator(mode="after")
+    def _one_direction(self) -> _SampledDirectional:
+        if self.toward_deg is not None and self.from_deg is not None:
+            raise ValueError("give either toward_deg (from east CCW, toward) or from_deg (nautical, from), not both")
+        for key in ("toward_deg", "from_deg"):
+            v = getattr(self, key)
+            if v is not None:
+                _check_range(v, key)
+        return self
+
+
+class SampledCurrent(_SampledDirectional):
+    """A uniform current: speed (m/s, 0 to 10) and direction, each fixed or a range."""
+
+    speed: Sampled = 0.0
+
+    @field_validator("speed")
+    @classmethod
+    def _speed(cls, v: float | list[float]) -> float | list[float]:
+        return _check_range(v, "speed", 0.0, 10.0)
+
+
+class SampledWind(_SampledDirectional):
+    """A steady wind at 10 m: speed (m/s, 0 to 60) and direction, each fixed or a range."""
+
+    speed: Sampled = 0.0
+
+    @field_validator("speed")
+    @classmethod
+    def _speed(cls, v: float | list[float]) -> float | list[float]:
+        return _check_range(v, "speed", 0.0, 60.0)
+
+
+class SampledWaves(_SampledDirectional):
+    """A long-crested JONSWAP sea: significant height (m, 0 to 20), peak period (s, 1 to 30) and direction."""
+
+    height: Sampled = 0.0
+    period: Sampled = 10.0
+
+    @field_validator("height")
+    @classmethod
+    def _height(cls, v: float | list[float]) -> float | list[float]:
+        return _check_range(v, "height", 0.0, 20.0)
+
+    @field_validator("period")
+    @classmethod
+    def _period(cls, v: float | list[float]) -> float | list[float]:
+        return _check_range(v, "period", 1.0, 30.0)
+
+
+class Condition(StrictModel):
+    """One family of conditions: a fixed environment (a built-in name or a TOML file) or sampled current, wind
+    and waves (a missing section is none), and its share of the runs."""
+
+    name: str = ""
+    weight: Finite = Field(default=1.0, ge=0.0, description="share of the runs (relative to the others)")
+    environment: str | None = Field(default=None, description="a built-in environment or a TOML file, fixed")
+    current: SampledCurrent | None = None
+    wind: SampledWind | None = None
+    waves: SampledWaves | None = None
+
+    @model_validator(mode="after")
+    def _fixed_or_sampled(self) -> Condition:
+        if self.environment is not None and any(s is not None for s in (self.current, self.wind, self.waves)):
+            raise ValueError("give either environment (fixed) or current/wind/waves (sampled), not both")
+        return self
+
+    def label(self, index: int) -> str:
+        """The condition's name, or a name made from its index and what it holds."""
+        if self.name:
+            return self.name
+        if self.environment is not None:
+            return f"{index}: {Path(self.environment).stem}"
+        parts = [k for k in ("current", "wind", "waves") if getattr(self, k) is not None]
+        return f"{index}: " + ("+".join(parts) if parts else "calm")
+
+
+class Channel(StrictModel):
+    """The channel: its centreline (the autopilot's track), width, depth and the speed along it."""
+
+    centreline: list[Pair] = Field(description="vertices [x east, y north], m; the track sailed, first to last")
+    width: Finite | None = Field(default=None, gt=0.0, description="the whole channel's width, m")
+    widths: list[Annotated[float, Field(gt=0.0, allow_inf_nan=False)]] | None = Field(
+        default=None, description="one width per leg, m")
+    depth: Finite = Field(gt=0.0, description="water depth, m (reported; used by the vessel model once it has "
+                                              "shallow-water terms)")
+    speed: Finite | None = Field(default=None, gt=0.0, le=12.0, description="desired surge speed, m/s")
+    speeds: list[Annotated[float, Field(gt=0.0, le=12.0, allow_inf_nan=False)]] | None = Field(
+        default=None, description="one desired surge speed per leg, m/s")
+
+    @field_validator("centreline")
+    @classmethod
+    def _legs(cls, pts: list[list[float]]) -> list[list[float]]:
+        if len(pts) < 2:
+            raise ValueError(f"needs at least two points, got {len(pts)}")
+        for i in range(1, len(pts)):
+            if math.hypot(pts[i][0] - pts[i - 1][0], pts[i][1] - pts[i - 1][1]) < 1e-6:
+                raise ValueError(f"points {i - 1} and {i} coincide: a leg of zero length")
+        return pts
+
+    @model_validator(mode="after")
+    def _per_leg(self) -> Channel:
+        legs = len(self.centreline) - 1
+        for one, many in (("width", "widths"), ("speed", "speeds")):
+            a, b = getattr(self, one), getattr(self, many)
+            if (a is None) == (b is None):
+                raise ValueError(f"give exactly one of {one} (the whole channel) and {many} (one per leg)")
+            if b is not None and len(b) != legs:
+                raise ValueError(f"{many} has {len(b)} values for {legs} legs")
+        return self
+
+    @property
+    def legs(self) -> int:
+        """Number of legs."""
+        return len(self.centreline) - 1
+
+    def leg_widths(self) -> list[float]:
+        """The width of each leg, m."""
+        return list(self.widths) if self.widths is not None else [float(self.width or 0.0)] * self.legs
+
+    def leg_speeds(self) -> list[float]:
+        """The desired speed of each leg, m/s."""
+        return list(self.speeds) if self.speeds is not None else [float(self.speed or 0.0)] * self.legs
+
+
+class Start(StrictModel):
+    """The spread of the start around the first centreline point, heading along leg 1."""
+
+    lateral_sd_m: Finite = Field(default=0.0, ge=0.0, le=1000.0, description="standard deviation across leg 1, m")
+    heading_sd_deg: Finite = Field(default=0.0, ge=0.0, le=45.0, description="standard deviation of the heading, deg")
+    u: Finite | None = Field(default=None, gt=0.0, le=12.0, description="initial surge, m/s (default: leg 1's speed)")
+
+
+class PiancInputs(StrictModel):
+    """Design inputs of the PIANC (2014) concept width that a simulation does not give."""
+
+    manoeuvrability: Literal["good", "moderate", "poor"] = Field(
+        default="moderate", description="the ship's manoeuvrability class at this depth (W_BM 1.3B / 1.5B / 1.8B)")
+    aids_to_navigation: Literal["excellent", "good", "moderate"] = "good"
+    bottom: Literal["smooth_soft", "rough_hard"] = "smooth_soft"
+    cargo_hazard: Literal["low", "medium", "high"] = "low"
+    bank: Literal["sloping", "steep_hard"] = Field(default="sloping", description="the channel's edges")
+
+
+class Study(StrictModel):
+    """A fast-time channel study."""
+
+    name: str = Field(pattern=r"^[A-Za-z0-9_.-]{1,64}$")
+    description: str = ""
+    vessel: str = "tanker_l186"
+    autopilot: Literal["monograph"] = Field(default="monograph", description="the autopilot profile")
+    runs: int = Field(default=200, ge=1, le=100_000, description="total runs, split over the conditions by weight")
+    seed: int = Field(default=1, ge=0, lt=2**63)
+    bin_m: Finite = Field(default=100.0, gt=0.0, le=10_000.0, description="chainage bin of the statistics, m")
+    sensor_noise: bool = Field(default=True, description="GPS/IMU noise on the autopilot's inputs")
+    time_limit_s: Finite | None = Field(
+        default=None, gt=0.0, le=86_400.0,
+        description="per run, s (default: twice the passage time at the legs' speeds, plus 600 s)")
+    R_w: Finite = Field(default=50.0, ge=0.0, description="waypoint acceptance radius, m")
+    channel: Channel
+    start: Start = Start()
+    conditions: list[Condition] = Field(min_length=1)
+    pianc: PiancInputs = PiancInputs()
+
+    @model_validator(mode="after")
+    def _weights(self) -> Study:
+        total = sum(c.weight for c in self.conditions)
+        if not total > 0.0:
+            raise ValueError(f"conditions: the weights sum to {total}; they must sum to a positive number")
+        return self
+
+    def with_runs(self, runs: int | None) -> Study:
+        """The same study with another number of runs (validated)."""
+        if runs is None:
+            return self
+        return study_from_dict({**self.model_dump(mode="json"), "runs": runs}, f"study {self.name!r} with --runs")
+
+
+def study_from_dict(data: dict[str, Any], source: str = "<dict>") -> Study:
+    """Validate a mapping into a :class:`Study`; :class:`~shipsim.errors.ConfigError` names each bad field."""
+    return resources.validate(Study, data, "study", source)
+
+
+def load_study(name_or_path: str | os.PathLike[str]) -> Study:
+    """A built-in study by name (``demo_channel``) or a study TOML file by path."""
+    path = resources.resolve("studies", name_or_path)
+    return study_from_dict(resources.read_toml(Path(path), "study"), str(path))
+
+
+def builtin_studies() -> list[str]:
+    """Names of the built-in studies."""
+    return resources.builtin_names("studies")
+
+
+__all__ = ["Channel", "Condition", "PiancInputs", "SampledCurrent", "SampledWaves", "SampledWind", "Start", "Study",
+           "builtin_studies", "load_study", "study_from_dict"]

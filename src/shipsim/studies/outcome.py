@@ -1,0 +1,162 @@
+"""One run of a study: its scenario run in fast time, and its swept path reduced per chainage bin.
+
+:func:`compute_run` is what an executor calls for run ``i`` (a worker process or a Dask worker); its
+:class:`RunOutcome` is picklable and stores itself in a study folder as ``run_00017.json`` (status, metrics,
+per-bin figures, the decimated track) and ``run_00017.parquet`` (the time series), each written under a
+temporary name and renamed, so a folder never holds half a run.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from shipsim.jsonsafe import json_safe
+from shipsim.run import run_scenario as run_closed_loop
+from shipsim.status import RunStatus
+from shipsim.studies.channel import bin_edges, bin_widths, centreline, swept_bins
+from shipsim.studies.config import Study
+from shipsim.studies.plan import run_scenario
+from shipsim.vessel import load_vessel
+
+OUTLINE_POINTS = 40
+"""Points of the hull's waterline outline in the swept path."""
+TRACK_EVERY_S = 5.0
+"""Spacing of the decimated track an outcome keeps for the figures, s."""
+BIN_COLUMNS = ("chainage_m", "port_m", "stbd_m", "width_m", "channel_width_m", "clearance_port_m",
+               "clearance_stbd_m", "contact")
+"""Per-bin columns of a run: bin start chainage, the largest excursion to port and to starboard from the centreline
+(m; NaN where the hull never reached the bin), the swept width port + stbd, the channel width there, the smallest
+clearance to the port and starboard edges (half width minus excursion; negative: over the edge) and whether the
+swept path left the channel in the bin."""
+
+
+@dataclass
+class RunOutcome:
+    """What one run of a study gives."""
+
+    index: int
+    condition: int
+    seed: int
+    status: RunStatus
+    metrics: dict[str, Any]
+    bins: pd.DataFrame
+    """One row per chainage bin, columns :data:`BIN_COLUMNS`."""
+    track: pd.DataFrame
+    """time, x, y, theta every :data:`TRACK_EVERY_S` s (and the last row)."""
+    timeseries: pd.DataFrame | None = field(default=None, repr=False)
+    """The whole time series (``shipsim.signals.COLUMNS``); None once stored without it."""
+    message: str = ""
+
+    @property
+    def contact(self) -> bool:
+        """The swept path left the channel somewhere (bank contact)."""
+        return bool(self.bins["contact"].any())
+
+    def summary(self) -> dict[str, Any]:
+        """The run's JSON-ready summary (what ``--only`` prints and the per-run table holds)."""
+        port, stbd = self.bins["port_m"], self.bins["stbd_m"]
+        return json_safe({
+            "index": self.index, "condition": self.condition, "seed": self.seed, "status": self.status.value,
+            "contact": self.contact, "port_max_m": port.max(), "stbd_max_m": stbd.max(),
+            "width_max_m": self.bins["width_m"].max(),
+            "clearance_min_m": min(self.bins["clearance_port_m"].min(), self.bins["clearance_stbd_m"].min()),
+            **{k: self.metrics.get(k) for k in ("cte_mean", "cte_max", "we_mean", "we_max", "reached_final",
+                                                 "finish_time_s", "steps", "sim_time_s")},
+            "message": self.message,
+        })
+
+    # ---- storage ------------------------------------------------------------------------------------------
+    @staticmethod
+    def stem(index: int) -> str:
+        """File stem of run ``index`` in a study folder."""
+        return f"run_{index:05d}"
+
+    def write(self, folder: str | os.PathLike[str]) -> Path:
+        """Store this run in ``folder`` (time series first, then the JSON that marks the run as stored)."""
+        d = Path(folder)
+        d.mkdir(parents=True, exist_ok=True)
+        stem = self.stem(self.index)
+        if self.timeseries is not None:
+            tmp = d / f".{stem}.parquet.tmp"
+            self.timeseries.to_parquet(tmp, index=False)
+            tmp.replace(d / f"{stem}.parquet")
+        doc = {"index": self.index, "condition": self.condition, "seed": self.seed, "status": self.status.value,
+               "message": self.message, "metrics": json_safe(self.metrics),
+               "bins": json_safe(self.bins.to_dict(orient="list")),
+               "track": json_safe(self.track.to_dict(orient="list"))}
+        tmp = d / f".{stem}.json.tmp"
+        tmp.write_text(json.dumps(doc))
+        tmp.replace(d / f"{stem}.json")
+        return d / f"{stem}.json"
+
+    @classmethod
+    def read(cls, folder: str | os.PathLike[str], index: int, *, timeseries: bool = False) -> RunOutcome:
+        """Load run ``index`` from ``folder`` (its time series too when asked)."""
+        d = Path(folder)
+        doc = json.loads((d / f"{cls.stem(index)}.json").read_text())
+        bins = pd.DataFrame(doc["bins"], columns=list(BIN_COLUMNS)).astype({"contact": bool})
+        for col in BIN_COLUMNS:
+            if col != "contact":
+                bins[col] = bins[col].astype(np.float64)
+        ts = pd.read_parquet(d / f"{cls.stem(index)}.parquet") if timeseries else None
+        return cls(index=int(doc["index"]), condition=int(doc["condition"]), seed=int(doc["seed"]),
+                   status=RunStatus(doc["status"]), metrics=doc["metrics"], bins=bins,
+                   track=pd.DataFrame(doc["track"], dtype=np.float64), timeseries=ts, message=doc["message"])
+
+    @classmethod
+    def stored(cls, folder: str | os.PathLike[str]) -> list[int]:
+        """Indices of the runs stored in ``folder`` (their JSON is there: a run is stored once that exists)."""
+        d = Path(folder)
+        return sorted(int(p.stem.removeprefix("run_")) for p in d.glob("run_*.json")) if d.is_dir() else []
+
+
+def run_bins(study: Study, ts: pd.DataFrame, outline: np.ndarray) -> pd.DataFrame:
+    """The per-bin swept-path figures (:data:`BIN_COLUMNS`) of a time series (true x, y, theta)."""
+    cl = centreline(study.channel)
+    edges = bin_edges(study.channel, study.bin_m)
+    nb = edges.size - 1
+    port = np.full(nb, -np.inf)
+    stbd = np.full(nb, -np.inf)
+    swept_bins(ts["x"].to_numpy(np.float64), ts["y"].to_numpy(np.float64), ts["theta"].to_numpy(np.float64),
+               outline, cl.x, cl.y, cl.chainage, float(study.bin_m), port, stbd)
+    port[~np.isfinite(port)] = np.nan
+    stbd[~np.isfinite(stbd)] = np.nan
+    width = bin_widths(study.channel, edges)
+    cp = 0.5 * width - port
+    cs = 0.5 * width - stbd
+    contact = (cp < 0.0) | (cs < 0.0)
+    return pd.DataFrame({"chainage_m": edges[:-1], "port_m": port, "stbd_m": stbd, "width_m": port + stbd,
+                         "channel_width_m": width, "clearance_port_m": cp, "clearance_stbd_m": cs,
+                         "contact": contact})
+
+
+def decimated_track(ts: pd.DataFrame, every_s: float = TRACK_EVERY_S) -> pd.DataFrame:
+    """time, x, y, theta every ``every_s`` seconds, and the last row."""
+    if ts.empty:
+        return pd.DataFrame({k: np.zeros(0) for k in ("time", "x", "y", "theta")})
+    dt = float(ts["time"].iloc[1] - ts["time"].iloc[0]) if len(ts) > 1 else every_s
+    step = max(1, round(every_s / dt))
+    idx = sorted(set(range(0, len(ts), step)) | {len(ts) - 1})
+    return ts.iloc[idx][["time", "x", "y", "theta"]].reset_index(drop=True)
+
+
+def compute_run(study: Study, index: int) -> RunOutcome:
+    """Run ``index`` of ``study``: the scenario of :func:`shipsim.studies.plan.run_scenario` in the compiled loop,
+    and its swept path per chainage bin."""
+    scenario, condition = run_scenario(study, index)
+    result = run_closed_loop(scenario)
+    outline = np.ascontiguousarray(load_vessel(study.vessel).hull_outline(OUTLINE_POINTS), dtype=np.float64)
+    ts = result.timeseries
+    return RunOutcome(index=index, condition=condition, seed=scenario.seed, status=result.status,
+                      metrics=dict(result.metrics), bins=run_bins(study, ts, outline), track=decimated_track(ts),
+                      timeseries=ts, message=result.message)
+
+
+__all__ = ["BIN_COLUMNS", "OUTLINE_POINTS", "RunOutcome", "compute_run", "decimated_track", "run_bins"]

@@ -1,0 +1,130 @@
+"""From a study to its runs: which condition each run meets, its seed, its start and its scenario.
+
+* Conditions: run ``i`` goes to the condition that Sainte-Laguë's apportionment picks next (the largest
+  weight / (2 n_c + 1), ties to the lower index), so every prefix of the runs is split by weight as evenly as
+  whole runs allow, and the condition of run ``i`` does not depend on how many runs the study has.
+* Randomness: run ``i`` draws from ``numpy.random.default_rng(SeedSequence([study.seed, i]))``, in this order:
+  the start's lateral offset and heading offset (standard normal, scaled), the condition's sampled values in the
+  order current (speed, direction), wind (speed, direction), waves (height, period, direction), each drawn only
+  when it is a range, then the run's own seed (for the waves' phases and the sensor noise,
+  :func:`shipsim.run.component_seeds`).  Any run can therefore be run alone (``--only i``) and gives the same
+  result as in the whole study.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from shipsim.environment import Environment, load_environment
+from shipsim.scenario import Scenario, scenario_from_dict
+from shipsim.studies.config import Condition, Study
+
+
+def conditions_of_runs(study: Study, runs: int | None = None) -> list[int]:
+    """The condition index of runs 0 .. runs-1 (default: the study's ``runs``), by Sainte-Laguë."""
+    n = study.runs if runs is None else int(runs)
+    weights = [c.weight for c in study.conditions]
+    counts = [0] * len(weights)
+    out = []
+    for _ in range(n):
+        best = max(range(len(weights)), key=lambda c: (weights[c] / (2 * counts[c] + 1), -c))
+        counts[best] += 1
+        out.append(best)
+    return out
+
+
+def condition_of_run(study: Study, index: int) -> int:
+    """The condition index of run ``index`` (the same whatever the study's number of runs)."""
+    return conditions_of_runs(study, index + 1)[index]
+
+
+def run_rng(study: Study, index: int) -> np.random.Generator:
+    """The random generator of run ``index``."""
+    return np.random.default_rng(np.random.SeedSequence([int(study.seed), int(index)]))
+
+
+def _draw(rng: np.random.Generator, value: float | list[float]) -> float:
+    """A fixed value as is; a [low, high] range drawn uniformly."""
+    if isinstance(value, list):
+        return float(rng.uniform(value[0], value[1]))
+    return float(value)
+
+
+def _directional(rng: np.random.Generator, section: Any, magnitude: str, extra: tuple[str, ...] = ()
+                 ) -> dict[str, Any]:
+    out: dict[str, Any] = {magnitude: _draw(rng, getattr(section, magnitude))}
+    for key in extra:
+        out[key] = _draw(rng, getattr(section, key))
+    for key in ("toward_deg", "from_deg"):
+        v = getattr(section, key)
+        if v is not None:
+            out[key] = _draw(rng, v)
+    return out
+
+
+def condition_environment(condition: Condition, rng: np.random.Generator, label: str) -> Environment:
+    """The environment one run meets under ``condition`` (its ranges drawn from ``rng``)."""
+    if condition.environment is not None:
+        return load_environment(condition.environment)
+    data: dict[str, Any] = {"name": label}
+    if condition.current is not None:
+        data["current"] = _directional(rng, condition.current, "speed")
+    if condition.wind is not None:
+        data["wind"] = _directional(rng, condition.wind, "speed")
+    if condition.waves is not None:
+        data["waves"] = _directional(rng, condition.waves, "height", ("period",))
+    return Environment.model_validate(data)
+
+
+def passage_time_s(study: Study) -> float:
+    """Time to sail the centreline at the legs' speeds, s."""
+    pts = study.channel.centreline
+    return sum(math.hypot(b[0] - a[0], b[1] - a[1]) / v
+               for a, b, v in zip(pts[:-1], pts[1:], study.channel.leg_speeds(), strict=True))
+
+
+def run_scenario(study: Study, index: int) -> tuple[Scenario, int]:
+    """The scenario of run ``index`` (0-based) and its condition index.
+
+    The waypoints are the centreline's vertices after the first, with each leg's speed; the start is the first
+    vertex moved across leg 1 by the drawn lateral offset (positive to port of leg 1), heading along leg 1 plus
+    the drawn heading offset, at ``start.u``.
+    """
+    if not 0 <= index < 10**9:
+        raise ValueError(f"run index {index} must be >= 0")
+    cond = condition_of_run(study, index)
+    rng = run_rng(study, index)
+    ch = study.channel
+    (x0, y0), (x1, y1) = ch.centreline[0], ch.centreline[1]
+    heading = math.atan2(y1 - y0, x1 - x0)
+    lateral = study.start.lateral_sd_m * float(rng.standard_normal())
+    dheading = math.radians(study.start.heading_sd_deg) * float(rng.standard_normal())
+    condition = study.conditions[cond]
+    env = condition_environment(condition, rng, condition.label(cond))
+    seed = int(rng.integers(0, 2**62))
+    speeds = ch.leg_speeds()
+    u0 = study.start.u if study.start.u is not None else speeds[0]
+    time_limit = study.time_limit_s or min(2.0 * passage_time_s(study) + 600.0, 86_400.0)
+    data = {
+        "name": f"{study.name}_run{index:05d}",
+        "description": f"run {index} of study {study.name!r}, condition {condition.label(cond)!r}",
+        "vessel": study.vessel,
+        "environment": env.model_dump(mode="json"),
+        "initial": {"x": x0 - lateral * math.sin(heading), "y": y0 + lateral * math.cos(heading),
+                    "theta": (heading + dheading) % (2.0 * math.pi), "u": u0},
+        "waypoints": [{"x": p[0], "y": p[1], "speed": v} for p, v in zip(ch.centreline[1:], speeds, strict=True)],
+        "R_w": study.R_w,
+        "R_w_final": study.R_w,
+        "sensor_noise": study.sensor_noise,
+        "seed": seed,
+        "time_limit_s": time_limit,
+        "autopilot": {"end_at_final_line": True},  # the run ends at the end of the channel
+    }
+    return scenario_from_dict(data, f"study {study.name!r} run {index}"), cond
+
+
+__all__ = ["condition_environment", "condition_of_run", "conditions_of_runs", "passage_time_s", "run_rng",
+           "run_scenario"]

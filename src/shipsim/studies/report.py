@@ -1,0 +1,233 @@
+"""A study's outputs: tables (Parquet and CSV), figures (PNG) and ``report.html``, a self-contained page (the
+figures embedded) that a designer can send on.
+
+Figures: ``tracks.png`` (the channel with every run's track and the 95 % / 99 % envelopes), ``width.png`` (the
+envelopes' width along chainage with the channel width and the PIANC concept width), ``excursions.png``
+(histograms of the port and starboard excursions at the worst bin), ``contact.png`` (the probability of bank
+contact along chainage with its 95 % Wilson interval).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from shipsim.studies.channel import centreline, channel_edges
+from shipsim.studies.stats import StudySummary
+
+FIGURES = ("tracks", "width", "excursions", "contact")
+
+
+def _envelope_xy(summary: StudySummary, column: str, side: float) -> np.ndarray:
+    """The envelope ``column`` (an offset, m) drawn at each bin's middle chainage, ``side`` +1 port / -1 stbd."""
+    cl = centreline(summary.study.channel)
+    b = summary.bins_table
+    mid = b["chainage_m"].to_numpy() + 0.5 * summary.study.bin_m
+    mid = np.minimum(mid, cl.chainage[-1])
+    leg = np.clip(np.searchsorted(cl.chainage, mid, side="right") - 1, 0, cl.x.size - 2)
+    tx = np.diff(cl.x)[leg] / np.diff(cl.chainage)[leg]
+    ty = np.diff(cl.y)[leg] / np.diff(cl.chainage)[leg]
+    a = mid - cl.chainage[leg]
+    px, py = cl.x[leg] + a * tx, cl.y[leg] + a * ty
+    off = side * b[column].to_numpy(np.float64)
+    return np.column_stack([px - off * ty, py + off * tx])
+
+
+def plot_tracks(summary: StudySummary, path: Path) -> Path:
+    """The channel, every run's track (thin), and the 95 % / 99 % envelopes of the swept path."""
+    ch = summary.study.channel
+    port_edge, stbd_edge = channel_edges(ch)
+    fig, ax = plt.subplots(figsize=(10, 6))
+    ax.plot(port_edge[:, 0], port_edge[:, 1], color="saddlebrown", lw=1.5, label="channel edges")
+    ax.plot(stbd_edge[:, 0], stbd_edge[:, 1], color="saddlebrown", lw=1.5)
+    cl = np.asarray(ch.centreline)
+    ax.plot(cl[:, 0], cl[:, 1], "--", color="goldenrod", lw=1.0, label="centreline")
+    for o in summary.outcomes:
+        ax.plot(o.track["x"], o.track["y"], color="tab:blue", lw=0.4, alpha=0.25)
+    if not summary.bins_table.empty:
+        for q, style in ((95, "-"), (99, ":")):
+            for side, col in ((1.0, f"port_p{q}_m"), (-1.0, f"stbd_p{q}_m")):
+                xy = _envelope_xy(summary, col, side)
+                ax.plot(xy[:, 0], xy[:, 1], style, color="crimson", lw=1.2,
+                        label=f"{q} % envelope" if side > 0 else None)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (east) [m]")
+    ax.set_ylabel("y (north) [m]")
+    ax.set_title(f"{summary.study.name}: {len(summary.outcomes)} tracks of {summary.study.vessel}")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_width(summary: StudySummary, path: Path) -> Path:
+    """The 95 % and 99 % envelopes' width along chainage, the channel width and the PIANC concept width."""
+    b = summary.bins_table
+    fig, ax = plt.subplots(figsize=(10, 4))
+    x = b["chainage_m"] + 0.5 * summary.study.bin_m
+    ax.step(x, b["channel_width_m"], where="mid", color="saddlebrown", lw=1.5, label="channel width")
+    ax.plot(x, b["width_p95_m"], color="crimson", lw=1.2, label="95 % envelope width")
+    ax.plot(x, b["width_p99_m"], ":", color="crimson", lw=1.2, label="99 % envelope width")
+    ax.axhline(summary.pianc.width_m, color="tab:green", lw=1.2, label=f"PIANC 2014 concept width "
+               f"{summary.pianc.width_m:.0f} m")
+    ax.set_xlabel("chainage [m]")
+    ax.set_ylabel("width [m]")
+    ax.set_title("Width the swept paths need along the channel")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def worst_bin(summary: StudySummary) -> int | None:
+    """The bin whose 95 % envelope width is largest (None when no run reached any bin)."""
+    w = summary.bins_table["width_p95_m"].to_numpy(np.float64) if not summary.bins_table.empty else np.zeros(0)
+    return int(np.nanargmax(w)) if np.isfinite(w).any() else None
+
+
+def plot_excursions(summary: StudySummary, path: Path) -> Path:
+    """Histograms of the runs' port and starboard excursions at the worst bin."""
+    k = worst_bin(summary)
+    fig, ax = plt.subplots(figsize=(8, 4))
+    if k is not None:
+        port = np.array([o.bins["port_m"].iat[k] for o in summary.outcomes], dtype=float)
+        stbd = np.array([o.bins["stbd_m"].iat[k] for o in summary.outcomes], dtype=float)
+        bins = max(5, min(40, int(math.sqrt(len(port)) * 2)))
+        ax.hist(port[np.isfinite(port)], bins=bins, alpha=0.6, label="to port")
+        ax.hist(stbd[np.isfinite(stbd)], bins=bins, alpha=0.6, label="to starboard")
+        half = 0.5 * float(summary.bins_table["channel_width_m"].iat[k])
+        ax.axvline(half, color="saddlebrown", lw=1.5, label=f"channel edge ({half:.0f} m)")
+        ax.set_title(f"Excursions at the worst bin, chainage {summary.bins_table['chainage_m'].iat[k]:.0f} m")
+    ax.set_xlabel("excursion from the centreline [m]")
+    ax.set_ylabel("runs")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_contact(summary: StudySummary, path: Path) -> Path:
+    """The probability of bank contact per bin with its 95 % Wilson interval."""
+    b = summary.bins_table
+    fig, ax = plt.subplots(figsize=(10, 3.6))
+    x = b["chainage_m"] + 0.5 * summary.study.bin_m
+    ax.fill_between(x, b["contact_ci95_low"], b["contact_ci95_high"], color="tab:orange", alpha=0.25,
+                    label="95 % interval (Wilson)")
+    ax.plot(x, b["contact_probability"], color="tab:orange", lw=1.2, label="probability of bank contact")
+    ax.set_ylim(0.0, 1.0)
+    ax.set_xlabel("chainage [m]")
+    ax.set_ylabel("probability")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def write_tables(summary: StudySummary, out_dir: Path) -> list[Path]:
+    """The per-run, per-bin and per-condition tables as Parquet and CSV."""
+    files = []
+    for name, df in (("runs", summary.runs_table), ("bins", summary.bins_table),
+                     ("bins_by_condition", summary.bins_by_condition)):
+        if df is None or df.empty:
+            continue
+        df.to_parquet(out_dir / f"{name}.parquet", index=False)
+        df.to_csv(out_dir / f"{name}.csv", index=False, float_format="%.6g")
+        files += [out_dir / f"{name}.parquet", out_dir / f"{name}.csv"]
+    return files
+
+
+def _img(path: Path) -> str:
+    data = base64.b64encode(path.read_bytes()).decode("ascii")
+    return f'<img alt="{html.escape(path.stem)}" src="data:image/png;base64,{data}">'
+
+
+def _table(df: pd.DataFrame, float_format: str = "{:.1f}") -> str:
+    return df.to_html(index=False, float_format=lambda v: float_format.format(v), na_rep="-", border=0,
+                      classes="t")
+
+
+def write_html(summary: StudySummary, figures: dict[str, Path], path: Path) -> Path:
+    """``report.html``: the summary, the PIANC terms, the figures and the per-bin and per-condition tables."""
+    j = summary.to_json()
+    s = summary.study
+    ci = j["bank_contact_ci95"]
+    prob = j["bank_contact_probability"]
+    head = [
+        ("vessel", s.vessel), ("autopilot", s.autopilot), ("runs", f"{j['completed']} completed of {j['runs']}, "
+                                                                   f"{j['failed']} failed"),
+        ("statuses", ", ".join(f"{k} {v}" for k, v in j["statuses"].items())),
+        ("channel", f"{s.channel.legs} legs, width {j['channel_width_m']:.0f} m, depth {s.channel.depth:g} m"),
+        ("bank contact", "-" if prob is None else f"{100 * prob:.1f} % of the runs (95 % interval "
+                                                 f"{100 * ci[0]:.1f} to {100 * ci[1]:.1f} %)"),
+        ("widest 95 % / 99 % envelope", f"{j['max_width_p95_m'] or math.nan:.0f} m / "
+                                       f"{j['max_width_p99_m'] or math.nan:.0f} m"),
+        ("PIANC 2014 concept width", f"{j['pianc_width_m']:.0f} m ({j['pianc_verified_width_m']:.0f} m from the "
+                                     "verified terms only)"),
+    ]
+    pianc = pd.DataFrame([{"factor": r["factor"], "class": r["class"], "B": r["beams"], "m": r["metres"],
+                           "basis": r["basis"], "verified": "yes" if r["verified"] else "UNVERIFIED"}
+                          for r in j["pianc"]["rows"]])
+    bins = summary.bins_table[["chainage_m", "runs", "port_p95_m", "stbd_p95_m", "width_p95_m", "width_p99_m",
+                               "channel_width_m", "contact_runs"]] if not summary.bins_table.empty else pd.DataFrame()
+    conds = pd.DataFrame([{k: c.get(k) for k in ("index", "name", "weight", "completed", "contact_runs",
+                                                  "bank_contact_probability", "max_width_p95_m", "max_width_p99_m")}
+                          for c in j["conditions"]])
+    body = [
+        f"<h1>Channel study {html.escape(s.name)}</h1>",
+        f"<p>{html.escape(s.description)}</p>" if s.description else "",
+        "<table class='t'>" + "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(str(v))}</td></tr>"
+                                      for k, v in head) + "</table>",
+        *(f"<h2>{html.escape(name)}</h2>{_img(p)}" for name, p in figures.items()),
+        "<h2>PIANC 2014 concept width (one-way channel)</h2>", _table(pianc, "{:.2f}"),
+        "<p>Terms marked UNVERIFIED come from a secondary source and are indicative only.</p>",
+        "<h2>By condition</h2>", _table(conds, "{:.3g}"),
+        "<h2>Per chainage bin</h2>", _table(bins),
+        "<p>Excursions are measured from the centreline, port positive to the left of the direction of travel; the "
+        "envelope width is the 95 % (99 %) port excursion plus the starboard one.  Made by shipsim.</p>",
+    ]
+    style = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}"
+             "img{max-width:100%}table.t{border-collapse:collapse;margin:1em 0}"
+             "table.t td,table.t th{border:1px solid #ccc;padding:2px 6px;text-align:right}")
+    path.write_text("<!doctype html><html><head><meta charset='utf-8'><title>shipsim study "
+                    f"{html.escape(s.name)}</title><style>{style}</style></head><body>{''.join(body)}</body></html>",
+                    encoding="utf-8")
+    return path
+
+
+def write_report(summary: StudySummary, out_dir: str | Path) -> list[Path]:
+    """Write the tables, the figures and ``report.html`` into ``out_dir``; returns the files written."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = write_tables(summary, out)
+    figures: dict[str, Path] = {}
+    if summary.outcomes:
+        figures = {
+            "Tracks and envelopes": plot_tracks(summary, out / "tracks.png"),
+            "Width along the channel": plot_width(summary, out / "width.png"),
+            "Excursions at the worst bin": plot_excursions(summary, out / "excursions.png"),
+            "Bank contact along the channel": plot_contact(summary, out / "contact.png"),
+        }
+    files += list(figures.values())
+    files.append(write_html(summary, figures, out / "report.html"))
+    return files
+
+
+__all__ = ["FIGURES", "plot_contact", "plot_excursions", "plot_tracks", "plot_width", "worst_bin", "write_html",
+           "write_report", "write_tables"]

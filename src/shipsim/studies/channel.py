@@ -69,8 +69,9 @@ def channel_edges(channel: Channel) -> tuple[np.ndarray, np.ndarray]:
 
 @numba.njit(cache=True)
 def station(px: float, py: float, cx: np.ndarray, cy: np.ndarray, cs: np.ndarray) -> tuple[float, float]:
-    """(chainage m, offset m positive to port) of point (px, py) on its nearest leg; the chainage is NaN when
-    that projection falls before the first vertex or after the last."""
+    """(chainage m, offset m positive to port) of point (px, py) on its nearest leg: beside a leg its projection
+    and perpendicular distance, nearest a vertex (outside a bend) the vertex's chainage and the distance to it.  The
+    chainage is NaN when the projection falls before the first vertex or after the last."""
     best = math.inf
     s_best = math.nan
     d_best = 0.0
@@ -85,18 +86,22 @@ def station(px: float, py: float, cx: np.ndarray, cy: np.ndarray, cs: np.ndarray
         ry = py - cy[k]
         a = rx * tx + ry * ty  # along the leg
         off = -rx * ty + ry * tx  # to port of the leg
-        if a < 0.0:
-            dist = math.sqrt(rx * rx + ry * ry) if k > 0 else abs(off)
-        elif a > length:
+        s = cs[k] + a
+        if a < 0.0 and k > 0:  # nearest to the leg's first vertex (outside a bend): the distance to it
+            dist = math.sqrt(rx * rx + ry * ry)
+            off = math.copysign(dist, off)
+            s = cs[k]
+        elif a > length and k < n - 2:  # nearest to its last vertex
             ex = px - cx[k + 1]
             ey = py - cy[k + 1]
-            dist = math.sqrt(ex * ex + ey * ey) if k < n - 2 else abs(off)
-        else:
+            dist = math.sqrt(ex * ex + ey * ey)
+            off = math.copysign(dist, off)
+            s = cs[k + 1]
+        else:  # beside the leg (or beyond an end of the centreline: the chainage falls outside it)
             dist = abs(off)
         if dist < best:
             best = dist
             d_best = off
-            s = cs[k] + a
             s_best = s if (s >= 0.0 and s <= cs[n - 1]) else math.nan
     return s_best, d_best
 

@@ -1,0 +1,188 @@
+"""Channel studies, the core: study files, run plans, the swept path along the channel, the statistics and the
+PIANC concept width.  Oracles: closed forms (a straight track beside the centreline, the Wilson interval at k = 0),
+an independent library (shapely's projection onto the centreline), the reference's worked PIANC example."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from shipsim.errors import ConfigError
+from shipsim.studies.channel import bin_edges, centreline, station, swept_bins
+from shipsim.studies.config import load_study, study_from_dict
+from shipsim.studies.outcome import RunOutcome, compute_run, run_bins
+from shipsim.studies.pianc import pianc_width
+from shipsim.studies.plan import condition_of_run, conditions_of_runs, run_scenario
+from shipsim.studies.stats import summarize, wilson_interval
+from shipsim.vessel import load_vessel
+
+
+def _study(**over):
+    base = {
+        "name": "t", "runs": 4, "seed": 3, "bin_m": 100.0,
+        "channel": {"centreline": [[0.0, 0.0], [800.0, 0.0], [1400.0, 300.0]], "width": 200.0, "depth": 15.0,
+                    "speed": 4.0},
+        "start": {"lateral_sd_m": 10.0, "heading_sd_deg": 1.0, "u": 4.0},
+        "conditions": [{"weight": 1.0, "environment": "calm"},
+                       {"weight": 3.0, "current": {"speed": [0.1, 0.3], "toward_deg": 90.0}}],
+    }
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(base.get(k), dict):
+            base[k] = {**base[k], **v}
+        else:
+            base[k] = v
+    return study_from_dict(base, "test")
+
+
+@pytest.mark.parametrize(("over", "field"), [
+    ({"colour": "red"}, "colour"),
+    ({"channel": {"centreline": [[0.0, 0.0]]}}, "channel.centreline"),
+    ({"channel": {"centreline": [[0.0, 0.0], [0.0, 0.0]]}}, "channel.centreline"),
+    ({"channel": {"width": 0.0}}, "channel.width"),
+    ({"channel": {"depth": -1.0}}, "channel.depth"),
+    ({"conditions": [{"weight": 0.0, "environment": "calm"}]}, "weights sum to 0"),
+    ({"conditions": [{"wind": {"speed": [12.0, 5.0], "toward_deg": 90.0}}]}, "low > high"),
+    ({"channel": {"widths": [200.0, 200.0]}}, "exactly one of width"),
+    ({"channel": {"width": None, "widths": [200.0]}}, "1 values for 2 legs"),
+])
+def test_bad_study_input_names_the_field(over, field):
+    with pytest.raises(ConfigError, match=field.replace("[", r"\[")):
+        _study(**over)
+
+
+def test_the_built_in_demo_study_loads():
+    s = load_study("demo_channel")
+    assert s.channel.legs == 3 and s.channel.leg_widths() == [220.0] * 3 and len(s.conditions) == 2
+
+
+def test_runs_are_split_by_weight_and_a_run_s_condition_does_not_depend_on_the_total():
+    s = _study()
+    split = conditions_of_runs(s, 400)
+    assert split.count(0) == 100 and split.count(1) == 300  # weights 1 : 3
+    assert all(condition_of_run(s, i) == c for i, c in enumerate(split[:40]))
+    assert conditions_of_runs(s, 40) == split[:40]
+
+
+def test_a_run_s_scenario_is_its_own_whatever_the_study_size():
+    s = _study()
+    a, ca = run_scenario(s, 5)
+    b, cb = run_scenario(s.with_runs(300), 5)
+    assert a == b and ca == cb
+    c, _ = run_scenario(s, 6)
+    assert c.seed != a.seed and c.initial != a.initial
+    # the start is on the normal of leg 1 through its first point, the heading near leg 1's
+    assert a.initial.x == pytest.approx(0.0, abs=1e-9) and abs(a.initial.y) < 60.0
+    sampled = [run_scenario(s, i)[0] for i in range(40) if condition_of_run(s, i) == 1]
+    speeds = [sc.environment.current.speed for sc in sampled]
+    assert all(0.1 <= v <= 0.3 for v in speeds) and len(set(speeds)) == len(speeds)
+
+
+def test_station_agrees_with_shapely():
+    """Chainage and offset of points near a bent centreline against shapely's projection and distance."""
+    s = _study()
+    cl = centreline(s.channel)
+    line = shapely.LineString(s.channel.centreline)
+    rng = np.random.default_rng(0)
+    for px, py in rng.uniform([100.0, -150.0], [1300.0, 350.0], size=(200, 2)):
+        ch, off = station(px, py, cl.x, cl.y, cl.chainage)
+        p = shapely.Point(px, py)
+        if not math.isfinite(ch):
+            continue
+        assert abs(off) == pytest.approx(line.distance(p), abs=1e-9)
+        ref = line.project(p)
+        if abs(ch - ref) > 1e-6:  # equidistant from two legs near a bend: another, as near, leg was taken
+            assert abs(off) == pytest.approx(line.distance(p), abs=1e-9)
+            continue
+        # the sign: positive to port (left of the direction of travel)
+        q = line.interpolate(min(ref + 1.0, line.length))
+        o = line.interpolate(max(ref - 1.0, 0.0))
+        left = (q.x - o.x) * (py - o.y) - (q.y - o.y) * (px - o.x)
+        assert math.copysign(1.0, off) == math.copysign(1.0, left)
+
+
+def test_swept_path_of_a_straight_track_beside_the_centreline_is_the_offset_plus_half_the_beam():
+    """A ship on a course along leg 1, 30 m to port, its CG from 200 to 600 m (the hull from about 107 to 693 m):
+    its swept path spans 30 +- B/2 in every bin it covers whole."""
+    s = _study()
+    vessel = load_vessel(s.vessel)
+    outline = np.ascontiguousarray(vessel.hull_outline(40), dtype=np.float64)
+    import pandas as pd
+
+    x = np.linspace(200.0, 600.0, 401)
+    ts = pd.DataFrame({"x": x, "y": np.full_like(x, 30.0), "theta": np.zeros_like(x)})
+    bins = run_bins(s, ts, outline)
+    inside = bins[(bins["chainage_m"] >= 300.0) & (bins["chainage_m"] < 600.0)]
+    half_b = vessel.beam / 2
+    assert np.allclose(inside["port_m"], 30.0 + half_b, atol=1e-9)
+    assert np.allclose(inside["stbd_m"], -(30.0 - half_b), atol=1e-9)
+    assert np.allclose(inside["width_m"], vessel.beam, atol=1e-9)
+    assert np.allclose(inside["clearance_port_m"], 100.0 - 30.0 - half_b)
+    assert not bins["contact"].any()
+    assert bins["port_m"].isna().sum() >= 5  # bins the hull never reached
+    # pushed 90 m to port, the hull crosses the 100 m edge: contact
+    bins = run_bins(s, ts.assign(y=90.0), outline)
+    assert bins["contact"].sum() == 6 and (bins["clearance_port_m"].dropna() < 0).all()
+
+
+def test_swept_bins_kernel_leaves_unreached_bins_at_minus_infinity():
+    s = _study()
+    cl = centreline(s.channel)
+    nb = bin_edges(s.channel, 100.0).size - 1
+    port = np.full(nb, -np.inf)
+    stbd = np.full(nb, -np.inf)
+    swept_bins(np.array([50.0]), np.array([0.0]), np.array([0.0]), np.array([[0.0, 5.0], [0.0, -5.0]]), cl.x, cl.y,
+               cl.chainage, 100.0, port, stbd)
+    assert port[0] == 5.0 and stbd[0] == 5.0 and np.isinf(port[1:]).all()
+
+
+def test_wilson_interval_closed_forms():
+    z2 = 1.959963984540054**2
+    assert wilson_interval(0, 10) == pytest.approx((0.0, z2 / (10 + z2)))
+    lo, hi = wilson_interval(5, 10)
+    assert lo == pytest.approx(1 - hi) and 0.23 < lo < 0.24  # symmetric about 1/2
+    assert wilson_interval(0, 0) == (0.0, 1.0)
+
+
+def test_pianc_verified_terms_match_the_reference_worked_example():
+    """Reference (fast-time-and-channel-design.md, section 2): moderate manoeuvrability, moderate speed, moderate
+    cross wind, low cross current, outer channel: the verified terms are 1.5B + 0.4B + 0.25B = 2.15B."""
+    s = _study(channel={"centreline": [[0.0, 0.0], [3000.0, 0.0]], "speed": 5.0},  # 9.7 kn: moderate
+               conditions=[{"wind": {"speed": 10.0, "toward_deg": 90.0},  # 19.4 kn across: moderate
+                            "current": {"speed": 0.2, "toward_deg": 90.0}}])  # 0.39 kn across: low
+    w = pianc_width(s)
+    B = load_vessel(s.vessel).beam
+    classes = {r.factor: r.cls for r in w.rows}
+    assert classes["vessel speed"] == "moderate" and classes["cross wind"] == "moderate"
+    assert classes["cross current"] == "low" and classes["longitudinal current"] == "low"
+    assert w.verified_width_m == pytest.approx(2.15 * B)
+    assert {r.factor for r in w.rows if not r.verified} >= {"waves", "depth", "bank clearance W_BR (port)"}
+    assert w.width_m > w.verified_width_m
+
+
+@pytest.mark.slow
+def test_a_study_s_runs_summarise_and_store():
+    s = _study(runs=3)
+    outs = [compute_run(s, i) for i in range(3)]
+    assert all(o.status.value in ("finished", "time_limit", "out_of_bounds", "diverged") for o in outs)
+    j = summarize(s, outs, {7: "lost"}).to_json()
+    assert j["completed"] == 3 and j["failed"] == 1 and j["failures"] == {"7": "lost"}
+    assert set(j) >= {"name", "runs", "completed", "failed", "bank_contact_probability", "bank_contact_ci95",
+                      "pianc_width_m", "max_width_p95_m", "max_width_p99_m", "bins"}
+    assert set(j["bins"][0]) >= {"chainage_m", "port_p95_m", "stbd_p95_m", "width_p95_m", "width_p99_m",
+                                 "channel_width_m", "contact_runs"}
+    assert len(j["bins"]) == bin_edges(s.channel, s.bin_m).size - 1
+    assert [c["completed"] for c in j["conditions"]] == [sum(o.condition == k for o in outs) for k in (0, 1)]
+
+
+@pytest.mark.slow
+def test_an_outcome_round_trips_through_its_files(tmp_path):
+    s = _study(runs=1)
+    o = compute_run(s, 0)
+    o.write(tmp_path)
+    assert RunOutcome.stored(tmp_path) == [0] and not list(tmp_path.glob(".*tmp"))
+    back = RunOutcome.read(tmp_path, 0, timeseries=True)
+    assert back.summary() == o.summary()
+    assert back.bins.equals(o.bins) and back.timeseries.equals(o.timeseries)

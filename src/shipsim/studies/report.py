@@ -27,7 +27,7 @@ from shipsim.studies.stats import StudySummary
 FIGURES = ("tracks", "width", "excursions", "contact")
 
 
-def _envelope_xy(summary: StudySummary, column: str, side: float) -> np.ndarray:
+def envelope_xy(summary: StudySummary, column: str, side: float) -> np.ndarray:
     """The envelope ``column`` (an offset, m) drawn at each bin's middle chainage, ``side`` +1 port / -1 stbd."""
     cl = centreline(summary.study.channel)
     b = summary.bins_table
@@ -40,6 +40,26 @@ def _envelope_xy(summary: StudySummary, column: str, side: float) -> np.ndarray:
     px, py = cl.x[leg] + a * tx, cl.y[leg] + a * ty
     off = side * b[column].to_numpy(np.float64)
     return np.column_stack([px - off * ty, py + off * tx])
+
+
+def geometry(summary: StudySummary) -> dict[str, object]:
+    """What a map of the study draws, JSON-ready (m, earth frame): the centreline, the two channel edges, every
+    run's decimated track (x, y) and the 95 % / 99 % port and starboard envelopes (polylines at the bins' middle
+    chainage; NaN where no run reached a bin)."""
+    from shipsim.jsonsafe import json_safe
+
+    port_edge, stbd_edge = channel_edges(summary.study.channel)
+    out: dict[str, object] = {
+        "centreline": summary.study.channel.centreline,
+        "edges": {"port": port_edge.tolist(), "starboard": stbd_edge.tolist()},
+        "tracks": [{"index": o.index, "condition": o.condition, "status": o.status.value, "contact": o.contact,
+                    "x": o.track["x"].tolist(), "y": o.track["y"].tolist()} for o in summary.outcomes],
+        "envelopes": {},
+    }
+    if not summary.bins_table.empty:
+        out["envelopes"] = {f"{side}_p{q}": envelope_xy(summary, f"{side}_p{q}_m", sign).tolist()
+                            for q in (95, 99) for side, sign in (("port", 1.0), ("stbd", -1.0))}
+    return json_safe(out)  # type: ignore[no-any-return]
 
 
 def plot_tracks(summary: StudySummary, path: Path) -> Path:
@@ -56,7 +76,7 @@ def plot_tracks(summary: StudySummary, path: Path) -> Path:
     if not summary.bins_table.empty:
         for q, style in ((95, "-"), (99, ":")):
             for side, col in ((1.0, f"port_p{q}_m"), (-1.0, f"stbd_p{q}_m")):
-                xy = _envelope_xy(summary, col, side)
+                xy = envelope_xy(summary, col, side)
                 ax.plot(xy[:, 0], xy[:, 1], style, color="crimson", lw=1.2,
                         label=f"{q} % envelope" if side > 0 else None)
     ax.set_aspect("equal")
@@ -229,5 +249,5 @@ def write_report(summary: StudySummary, out_dir: str | Path) -> list[Path]:
     return files
 
 
-__all__ = ["FIGURES", "plot_contact", "plot_excursions", "plot_tracks", "plot_width", "worst_bin", "write_html",
+__all__ = ["FIGURES", "envelope_xy", "geometry", "plot_contact", "plot_excursions", "plot_tracks", "plot_width", "worst_bin", "write_html",
            "write_report", "write_tables"]

@@ -249,5 +249,5 @@ def write_report(summary: StudySummary, out_dir: str | Path) -> list[Path]:
     return files
 
 
-__all__ = ["FIGURES", "envelope_xy", "geometry", "plot_contact", "plot_excursions", "plot_tracks", "plot_width", "worst_bin", "write_html",
-           "write_report", "write_tables"]
+__all__ = ["FIGURES", "envelope_xy", "geometry", "plot_contact", "plot_excursions", "plot_tracks", "plot_width",
+           "worst_bin", "write_html", "write_report", "write_tables"]

@@ -2,7 +2,8 @@
 
 The monograph's eleven path-following cases side by side with its reported figures (``shipsim cases``), then
 the tanker_l186 standard manoeuvres in calm deep water at its service speed, with the IMO MSC.137(76) limits
-and the verdict of each criterion.
+and the verdict of each criterion, then a short channel study (the built-in ``demo_channel``, 50 runs) with the
+PIANC concept width beside the simulated 95 % / 99 % widths, and where its report is.
 """
 
 from __future__ import annotations
@@ -11,13 +12,19 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+DEMO_STUDY_RUNS = 50
+"""Runs of the demo's channel study."""
+DEMO_STUDY_DIR = "runs/demo/demo_channel"
+"""Where the demo writes its study (made anew each time)."""
+
 
 def register(app: typer.Typer) -> None:
     """Add the ``demo`` command to ``app``."""
 
     @app.command()
     def demo(vessel: str = typer.Option("tanker_l186", "--vessel", help="built-in vessel or TOML path")) -> None:
-        """The eleven monograph cases beside the monograph's figures, then the vessel's IMO manoeuvre table."""
+        """The eleven monograph cases beside the monograph's figures, the vessel's IMO manoeuvre table, and a short
+        channel study."""
         from shipsim.cli.output import fail
         from shipsim.cli.run import print_cases_table, run_cases
         from shipsim.errors import ShipsimError
@@ -42,3 +49,30 @@ def register(app: typer.Typer) -> None:
         Console().print(t)
         n_pass = sum(c.passed for c in criteria)
         typer.echo(f"{n_pass}/{len(criteria)} IMO criteria met")
+        _demo_study()
+
+
+def _demo_study() -> None:
+    """The built-in channel study, :data:`DEMO_STUDY_RUNS` runs, into :data:`DEMO_STUDY_DIR` (made anew)."""
+    import shutil
+    from pathlib import Path
+
+    from shipsim.studies import load_study
+    from shipsim.studies.execute import run_study
+
+    folder = Path(DEMO_STUDY_DIR)
+    shutil.rmtree(folder, ignore_errors=True)
+    summary = run_study(load_study("demo_channel"), runs=DEMO_STUDY_RUNS, out=folder, progress=True)
+    j = summary.to_json()
+    t = Table(title=f"Channel study {j['name']}: {j['completed']} runs ({j['failed']} failed), "
+                    f"{summary.study.vessel}, channel {j['channel_width_m']:.0f} m wide")
+    t.add_column("width")
+    t.add_column("m", justify="right")
+    t.add_row("PIANC 2014 concept width (one-way)", f"{j['pianc_width_m']:.0f}")
+    t.add_row("  of which verified terms", f"{j['pianc_verified_width_m']:.0f}")
+    t.add_row("widest 95 % envelope (simulated)", f"{j['max_width_p95_m']:.0f}")
+    t.add_row("widest 99 % envelope (simulated)", f"{j['max_width_p99_m']:.0f}")
+    Console().print(t)
+    lo, hi = j["bank_contact_ci95"]
+    typer.echo(f"bank contact in {100 * j['bank_contact_probability']:.0f} % of the runs (95 % interval "
+               f"{100 * lo:.0f} to {100 * hi:.0f} %); report: {folder / 'report.html'}")

@@ -87,7 +87,7 @@ def test_station_agrees_with_shapely():
     line = shapely.LineString(s.channel.centreline)
     rng = np.random.default_rng(0)
     for px, py in rng.uniform([100.0, -150.0], [1300.0, 350.0], size=(200, 2)):
-        ch, off = station(px, py, cl.x, cl.y, cl.chainage)
+        ch, off = station(px, py, cl)
         p = shapely.Point(px, py)
         if not math.isfinite(ch):
             continue
@@ -112,7 +112,7 @@ def test_swept_path_of_a_straight_track_beside_the_centreline_is_the_offset_plus
     import pandas as pd
 
     x = np.linspace(200.0, 600.0, 401)
-    ts = pd.DataFrame({"x": x, "y": np.full_like(x, 30.0), "theta": np.zeros_like(x)})
+    ts = pd.DataFrame({"time": 0.1 * np.arange(x.size), "x": x, "y": np.full_like(x, 30.0), "theta": np.zeros_like(x)})
     bins = run_bins(s, ts, outline)
     inside = bins[(bins["chainage_m"] >= 300.0) & (bins["chainage_m"] < 600.0)]
     half_b = vessel.beam / 2
@@ -133,8 +133,8 @@ def test_swept_bins_kernel_leaves_unreached_bins_at_minus_infinity():
     nb = bin_edges(s.channel, 100.0).size - 1
     port = np.full(nb, -np.inf)
     stbd = np.full(nb, -np.inf)
-    swept_bins(np.array([50.0]), np.array([0.0]), np.array([0.0]), np.array([[0.0, 5.0], [0.0, -5.0]]), cl.x, cl.y,
-               cl.chainage, 100.0, port, stbd)
+    swept_bins(np.array([50.0]), np.array([0.0]), np.array([0.0]), np.array([[0.0, 5.0], [0.0, -5.0]]), cl, 100.0,
+               port, stbd)
     assert port[0] == 5.0 and stbd[0] == 5.0 and np.isinf(port[1:]).all()
 
 

@@ -31,14 +31,19 @@ class Centreline(NamedTuple):
     """Vertices, north, m."""
     chainage: np.ndarray
     """Chainage of each vertex, m (0 at the first)."""
+    tx: np.ndarray
+    """Unit tangent of each leg, east component (float64[n - 1])."""
+    ty: np.ndarray
+    """Unit tangent of each leg, north component."""
 
 
 def centreline(channel: Channel) -> Centreline:
-    """The channel's centreline vertices and their chainage."""
+    """The channel's centreline vertices, their chainage and the legs' unit tangents."""
     pts = np.asarray(channel.centreline, dtype=np.float64)
-    seg = np.hypot(np.diff(pts[:, 0]), np.diff(pts[:, 1]))
+    dx, dy = np.diff(pts[:, 0]), np.diff(pts[:, 1])
+    seg = np.hypot(dx, dy)
     return Centreline(np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]),
-                      np.concatenate([[0.0], np.cumsum(seg)]))
+                      np.concatenate([[0.0], np.cumsum(seg)]), dx / seg, dy / seg)
 
 
 def bin_edges(channel: Channel, bin_m: float) -> np.ndarray:
@@ -67,21 +72,22 @@ def channel_edges(channel: Channel) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(port.coords), np.asarray(stbd.coords)
 
 
-@numba.njit(cache=True)
-def station(px: float, py: float, cx: np.ndarray, cy: np.ndarray, cs: np.ndarray) -> tuple[float, float]:
+@numba.njit(cache=True, inline="always")
+def station(px: float, py: float, cl: Centreline) -> tuple[float, float]:
     """(chainage m, offset m positive to port) of point (px, py) on its nearest leg: beside a leg its projection
     and perpendicular distance, nearest a vertex (outside a bend) the vertex's chainage and the distance to it.  The
     chainage is NaN when the projection falls before the first vertex or after the last."""
+    cx = cl.x
+    cy = cl.y
+    cs = cl.chainage
     best = math.inf
     s_best = math.nan
     d_best = 0.0
     n = cx.shape[0]
     for k in range(n - 1):
-        dx = cx[k + 1] - cx[k]
-        dy = cy[k + 1] - cy[k]
         length = cs[k + 1] - cs[k]
-        tx = dx / length
-        ty = dy / length
+        tx = cl.tx[k]
+        ty = cl.ty[k]
         rx = px - cx[k]
         ry = py - cy[k]
         a = rx * tx + ry * ty  # along the leg
@@ -107,8 +113,8 @@ def station(px: float, py: float, cx: np.ndarray, cy: np.ndarray, cs: np.ndarray
 
 
 @numba.njit(cache=True)
-def swept_bins(x: np.ndarray, y: np.ndarray, theta: np.ndarray, outline: np.ndarray, cx: np.ndarray,
-               cy: np.ndarray, cs: np.ndarray, bin_m: float, port: np.ndarray, stbd: np.ndarray) -> None:
+def swept_bins(x: np.ndarray, y: np.ndarray, theta: np.ndarray, outline: np.ndarray, cl: Centreline,
+               bin_m: float, port: np.ndarray, stbd: np.ndarray) -> None:
     """Per chainage bin, the largest excursion of the hull to port (``port``, m, offset) and to starboard
     (``stbd``, m, minus the offset) over a track: every step's hull ``outline`` (float64[m, 2] body points,
     forward and port, m) placed at (x, y, theta).  ``port`` and ``stbd`` (float64[n_bins]) come in as -inf
@@ -122,7 +128,7 @@ def swept_bins(x: np.ndarray, y: np.ndarray, theta: np.ndarray, outline: np.ndar
             p = outline[j, 1]
             px = x[i] + f * c - p * s
             py = y[i] + f * s + p * c
-            ch, off = station(px, py, cx, cy, cs)
+            ch, off = station(px, py, cl)
             if ch != ch:  # NaN: outside the channel's length
                 continue
             b = int(ch / bin_m)

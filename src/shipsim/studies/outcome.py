@@ -27,6 +27,9 @@ from shipsim.vessel import load_vessel
 
 OUTLINE_POINTS = 40
 """Points of the hull's waterline outline in the swept path."""
+SWEPT_EVERY_S = 0.2
+"""Spacing of the hull outlines that make the swept path, s (every second step at 0.1 s: the ship moves under a
+metre between two, and the outline's offset changes by less)."""
 TRACK_EVERY_S = 5.0
 """Spacing of the decimated track an outcome keeps for the figures, s."""
 BIN_COLUMNS = ("chainage_m", "port_m", "stbd_m", "width_m", "channel_width_m", "clearance_port_m",
@@ -85,7 +88,7 @@ class RunOutcome:
         stem = self.stem(self.index)
         if self.timeseries is not None:
             tmp = d / f".{stem}.parquet.tmp"
-            self.timeseries.to_parquet(tmp, index=False)
+            write_timeseries(self.timeseries, tmp)
             tmp.replace(d / f"{stem}.parquet")
         doc = {"index": self.index, "condition": self.condition, "seed": self.seed, "status": self.status.value,
                "message": self.message, "metrics": json_safe(self.metrics),
@@ -117,6 +120,17 @@ class RunOutcome:
         return sorted(int(p.stem.removeprefix("run_")) for p in d.glob("run_*.json")) if d.is_dir() else []
 
 
+def write_timeseries(ts: pd.DataFrame, path: Path) -> None:
+    """A run's time series as Parquet, written fast (about 8 ms for 20,000 rows, a quarter of pandas' default):
+    the columns handed to Arrow as they are, no dictionaries or statistics (floats that hardly repeat), no
+    compression (float64 signals hardly compress)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pa.Table.from_arrays([pa.array(ts[c].to_numpy()) for c in ts.columns], names=[str(c) for c in ts.columns])
+    pq.write_table(table, path, compression="none", use_dictionary=False, write_statistics=False)
+
+
 def run_bins(study: Study, ts: pd.DataFrame, outline: np.ndarray) -> pd.DataFrame:
     """The per-bin swept-path figures (:data:`BIN_COLUMNS`) of a time series (true x, y, theta)."""
     cl = centreline(study.channel)
@@ -124,8 +138,11 @@ def run_bins(study: Study, ts: pd.DataFrame, outline: np.ndarray) -> pd.DataFram
     nb = edges.size - 1
     port = np.full(nb, -np.inf)
     stbd = np.full(nb, -np.inf)
-    swept_bins(ts["x"].to_numpy(np.float64), ts["y"].to_numpy(np.float64), ts["theta"].to_numpy(np.float64),
-               outline, cl.x, cl.y, cl.chainage, float(study.bin_m), port, stbd)
+    dt = float(ts["time"].iloc[1] - ts["time"].iloc[0]) if len(ts) > 1 else SWEPT_EVERY_S
+    every = max(1, round(SWEPT_EVERY_S / dt))
+    rows = np.unique(np.r_[np.arange(0, len(ts), every), len(ts) - 1]) if len(ts) else np.zeros(0, np.int64)
+    swept_bins(ts["x"].to_numpy(np.float64)[rows], ts["y"].to_numpy(np.float64)[rows],
+               ts["theta"].to_numpy(np.float64)[rows], outline, cl, float(study.bin_m), port, stbd)
     port[~np.isfinite(port)] = np.nan
     stbd[~np.isfinite(stbd)] = np.nan
     width = bin_widths(study.channel, edges)

@@ -23,7 +23,7 @@ def _root() -> None:
     """Open ship manoeuvring simulator: manoeuvres, path following, ROS 2 nodes, web API."""
 
 
-_MODULES: tuple[str, ...] = ("run", "demo", "serve", "bag", "node", "launch", "maneuver")
+_MODULES: tuple[str, ...] = ("run", "demo", "serve", "bag", "node", "launch", "maneuver", "study")
 
 
 def _register_all() -> None:

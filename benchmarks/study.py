@@ -1,0 +1,83 @@
+"""Speed of a channel study: the built-in demo_channel (500 runs by default) on the local process pool.
+
+The same study runs twice, with 1 worker and with 2, each into a fresh folder, the whole of ``run_study``
+timed (pool start, every run computed and stored, the statistics, the report).  Beside it, in the same process,
+the single-run closed loop over the study's own scenarios (``LiveRun(...).run()``, setup and result included,
+as benchmarks/closed_loop.py measures it) and the scalar baseline (benchmarks/baseline.py).
+
+Prints per-study figures, then as its last line a JSON object with ``runs``, ``wall_s`` and ``runs_per_s`` (of
+the 2-worker study), ``parallel_efficiency`` = time_1 / (2 x time_2), ``overhead_ratio`` = the 1-worker study's
+simulated steps per second over the single-run closed loop's (what storage, statistics and the report cost
+beside the simulation; ``overhead_ratio_2_workers`` is the same per worker of the 2-worker study), and
+``baseline_steps_per_s``.  Goals (issue 10): parallel_efficiency >= 0.85, overhead_ratio >= 0.8.
+
+    .venv/bin/python benchmarks/study.py [--runs N] [--study NAME_OR_TOML] [--reference-runs M]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+from baseline import scalar_baseline
+from shipsim.run import LiveRun
+from shipsim.studies import load_study
+from shipsim.studies.execute import run_study
+from shipsim.studies.plan import run_scenario
+
+
+def single_run_rate(study, runs: int) -> float:
+    """Steps per second of the closed loop alone over the study's first ``runs`` scenarios (setup and result
+    included, no swept path, no storage): total steps over total wall time."""
+    LiveRun(run_scenario(study, 0)[0]).run()  # compile / load the cache
+    steps = 0
+    wall = 0.0
+    for i in range(runs):
+        scenario, _ = run_scenario(study, i)
+        t0 = time.perf_counter()
+        res = LiveRun(scenario).run()
+        wall += time.perf_counter() - t0
+        steps += int(res.metrics["steps"])
+    return steps / wall
+
+
+def timed_study(study, runs: int, workers: int, folder: Path) -> tuple[float, int, int]:
+    """(wall s, simulated steps, completed runs) of the whole study on ``workers`` processes."""
+    t0 = time.perf_counter()
+    summary = run_study(study, runs=runs, workers=workers, out=folder, progress=False)
+    wall = time.perf_counter() - t0
+    steps = sum(int(o.metrics["steps"]) for o in summary.outcomes)
+    return wall, steps, len(summary.outcomes)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--runs", type=int, default=500)
+    ap.add_argument("--study", default="demo_channel")
+    ap.add_argument("--reference-runs", type=int, default=20, help="scenarios of the single-run reference")
+    args = ap.parse_args()
+    study = load_study(args.study)
+    baseline = scalar_baseline()
+    single = single_run_rate(study, min(args.reference_runs, args.runs))
+    print(f"single-run closed loop: {single:,.0f} steps/s (setup and result included)")
+    with tempfile.TemporaryDirectory(prefix="shipsim-bench-study-") as tmp:
+        t1, steps1, done1 = timed_study(study, args.runs, 1, Path(tmp) / "w1")
+        print(f"1 worker:  {done1} runs, {steps1:,} steps in {t1:.2f} s = {steps1 / t1:,.0f} steps/s")
+        t2, steps2, done2 = timed_study(study, args.runs, 2, Path(tmp) / "w2")
+        print(f"2 workers: {done2} runs, {steps2:,} steps in {t2:.2f} s = {steps2 / t2 / 2:,.0f} steps/s per worker")
+    assert steps1 == steps2, "the same study gave other runs on 2 workers"
+    print(json.dumps({
+        "benchmark": "study", "study": study.name, "runs": args.runs, "wall_s": round(t2, 3),
+        "runs_per_s": round(done2 / t2, 2), "parallel_efficiency": round(t1 / (2.0 * t2), 3),
+        "overhead_ratio": round(steps1 / t1 / single, 3),
+        "overhead_ratio_2_workers": round(steps2 / t2 / 2 / single, 3),
+        "wall_1_worker_s": round(t1, 3), "steps": steps2, "single_run_steps_per_s": round(single),
+        "baseline_steps_per_s": round(baseline), "ratio_to_baseline": round(steps1 / t1 / baseline, 4),
+    }))
+
+
+if __name__ == "__main__":
+    main()

@@ -43,6 +43,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/simulator.py
 	$(PY) benchmarks/closed_loop.py
 	$(PY) benchmarks/node_graph.py
+	$(PY) benchmarks/study.py
 
 clean:
 	rm -rf $(VENV) .cache build *.egg-info

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ipaddress
+import os
 import secrets
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -30,6 +31,9 @@ class ServerSettings:
     ``pace`` is the default pace of runs started without one: simulated seconds per wall-clock second
     (0 = fast time, as fast as the machine goes).  ``max_body_bytes`` bounds every request body (413 above).
     ``max_active`` bounds the runs queued or going (503 above).
+    Channel studies (``POST /studies``) run one at a time: ``max_study_runs`` bounds a study's runs (422 above),
+    ``max_queued_studies`` the studies waiting behind the running one (503 above), ``study_workers`` the worker
+    processes of a study that does not ask for a number (None: one per core).
     ``token`` is required on every route when set; it is generated when the server binds a non-loopback
     address and none is given.
     """
@@ -46,6 +50,9 @@ class ServerSettings:
     base_case: str = "case01"
     snapshot_hz: float = 20.0
     start_timeout_s: float = 15.0
+    max_study_runs: int = 5000
+    max_queued_studies: int = 8
+    study_workers: int | None = None
 
     def __post_init__(self) -> None:
         if not 0 <= self.port < 65536:
@@ -56,6 +63,12 @@ class ServerSettings:
             raise InputError(f"max_parallel: {self.max_parallel} must be >= 1")
         if self.max_body_bytes < 1024:
             raise InputError(f"max_body_bytes: {self.max_body_bytes} must be >= 1024")
+        if self.max_study_runs < 1:
+            raise InputError(f"max_study_runs: {self.max_study_runs} must be >= 1")
+        if self.max_queued_studies < 0:
+            raise InputError(f"max_queued_studies: {self.max_queued_studies} must be >= 0")
+        if self.study_workers is not None and not 1 <= self.study_workers <= (os.cpu_count() or 1):
+            raise InputError(f"study_workers: {self.study_workers} outside 1..{os.cpu_count() or 1} (the cores)")
         lat, lon = self.origin
         if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
             raise InputError(f"origin: ({lat}, {lon}) outside latitude -90..90, longitude -180..180 deg")

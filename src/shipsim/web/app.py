@@ -1,4 +1,4 @@
-"""The FastAPI application: the monograph's routes, the runs API, the live WebSocket and the viewer."""
+"""The FastAPI application: the monograph's routes, the runs and studies APIs, the live WebSocket and the viewer."""
 
 from __future__ import annotations
 
@@ -12,13 +12,14 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.staticfiles import StaticFiles
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from shipsim.web import api, live, monograph
+from shipsim.web import api, live, monograph, studies
 from shipsim.web.context import ServerContext
 from shipsim.web.errors import FieldError, handle_field_error, handle_request_validation
 from shipsim.web.runner import LiveFactory, RunManager
 from shipsim.web.security import BodyLimitMiddleware, BrowserGuardMiddleware, TokenMiddleware
 from shipsim.web.settings import ServerSettings
 from shipsim.web.store import RunStore
+from shipsim.web.study_runner import StudyManager
 
 log = logging.getLogger("shipsim.web")
 
@@ -43,6 +44,9 @@ def create_app(
     earlier = store.mark_interrupted()  # runs a crashed earlier server left active
     if earlier:
         log.warning("%d run(s) left active by an earlier server are marked interrupted", earlier)
+    earlier = store.mark_studies_interrupted()
+    if earlier:
+        log.warning("%d stud(ies) left queued or running by an earlier server are marked interrupted", earlier)
     manager = RunManager(
         store,
         max_parallel=settings.max_parallel,
@@ -50,13 +54,15 @@ def create_app(
         live_factory=live_factory,
         max_active=settings.max_active,
     )
-    context = ServerContext(settings=settings, store=store, manager=manager)
+    study_manager = StudyManager(store, max_queued=settings.max_queued_studies)
+    context = ServerContext(settings=settings, store=store, manager=manager, studies=study_manager)
 
     @contextlib.asynccontextmanager
     async def lifespan(_: FastAPI) -> AsyncIterator[None]:
         if warm_up:
             threading.Thread(target=_warm_up, args=(context,), name="warm-up", daemon=True).start()
         yield
+        study_manager.shutdown()
         manager.shutdown()
 
     app = FastAPI(
@@ -73,6 +79,7 @@ def create_app(
     app.add_exception_handler(StarletteHTTPException, live.not_found_json)
     app.include_router(monograph.router)
     app.include_router(api.router)
+    app.include_router(studies.router)
     app.include_router(live.router)
     app.mount("/static", StaticFiles(directory=live.STATIC_DIR), name="static")
     app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)

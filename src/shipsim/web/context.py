@@ -1,4 +1,5 @@
-"""What the route handlers share: settings, the run store and manager, the monograph routes' session."""
+"""What the route handlers share: settings, the run store, the run and study managers, the monograph routes'
+session."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from shipsim.scenario import InitialState, Waypoint
 from shipsim.web.runner import RunManager
 from shipsim.web.settings import ServerSettings
 from shipsim.web.store import RunStore
+from shipsim.web.study_runner import StudyManager
 
 
 @dataclass
@@ -35,6 +37,7 @@ class ServerContext:
     settings: ServerSettings
     store: RunStore
     manager: RunManager
+    studies: StudyManager
     session: MonographSession = field(default_factory=MonographSession)
 
 

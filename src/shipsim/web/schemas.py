@@ -84,3 +84,14 @@ class GuiWaypoints(_Body):
     """``POST /gui/waypoints``: the viewer's (dragged) waypoints, used by ``/waypoints`` with from_gui = 1."""
 
     waypoints: list[GuiWaypoint] = Field(min_length=1, max_length=1000)
+
+
+class StudyCreate(_Body):
+    """``POST /studies`` as JSON: exactly one of ``study`` (a study object, as a study file holds) and ``name``
+    (a built-in study such as ``demo_channel``); ``runs`` overrides the study's runs, ``workers`` the number of
+    worker processes (default: the server's, one per core)."""
+
+    study: dict[str, Any] | None = None
+    name: str | None = Field(None, max_length=64)
+    runs: int | None = Field(None, ge=1)
+    workers: int | None = Field(None, ge=1)

@@ -1,5 +1,7 @@
 /* shipsim viewer: the ship to scale with its rudder, the start point (green), the waypoints (red), the path
- * (yellow), the acceptance circles, the track, a data panel and live plots, over the run's WebSocket.
+ * (yellow), the acceptance circles, the track, a data panel and live plots, over the run's WebSocket; or a
+ * finished channel study: its channel edges, centreline, every run's track and the 95 % / 99 % envelopes, with
+ * its headline figures.
  *
  * Coordinates: local metric, x east, y north, metres from the scenario's origin; theta from east,
  * counterclockwise (shipsim.conventions).  Body frame of the hull outline: forward, port.  A positive rudder
@@ -12,6 +14,7 @@
   const R_EARTH = 6371008.8; // m, mean Earth radius
   const TILE_URL = "https://tile.openstreetmap.org/{z}/{x}/{y}.png";
   const HIT_PX = 12;
+  const MAX_STUDY_TRACKS = 1000; // a study's map draws at most this many of its tracks (evenly picked)
 
   const qs = new URLSearchParams(window.location.search);
   const token = qs.get("token");
@@ -34,6 +37,7 @@
     stateCount: 0,
     seenRuns: new Set(),
     seenInit: false,
+    study: null, // a finished study shown instead of the case: {id, name, summary, geometry, drawnTracks}
   };
 
   const $ = (id) => document.getElementById(id);
@@ -107,8 +111,12 @@
     if (!sc) return [];
     return [[sc.initial.x, sc.initial.y]].concat(sc.waypoints.map((w) => [w.x, w.y]));
   }
+  function studyPoints() {
+    const g = S.study.geometry;
+    return g.centreline.concat(g.edges.port, g.edges.starboard);
+  }
   function fit() {
-    const pts = points().concat(S.track);
+    const pts = S.study ? studyPoints() : points().concat(S.track);
     if (!pts.length) return;
     let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
     for (const [x, y] of pts) { x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y); }
@@ -187,10 +195,48 @@
       ctx2d.beginPath(); ctx2d.arc(sx, sy, 4, 0, 2 * Math.PI); ctx2d.strokeStyle = "#2ecc40"; ctx2d.stroke();
     }
   }
+  function polyline(pts) { // [[x, y], ...]; a point with a null coordinate breaks the line
+    let pen = false;
+    for (const p of pts) {
+      if (!p || p[0] === null || p[1] === null) { pen = false; continue; }
+      const [px, py] = worldToScreen(p[0], p[1]);
+      if (pen) ctx2d.lineTo(px, py); else ctx2d.moveTo(px, py);
+      pen = true;
+    }
+  }
+  function stroke(pts, style, width, dash) {
+    ctx2d.beginPath(); polyline(pts);
+    ctx2d.strokeStyle = style; ctx2d.lineWidth = width; ctx2d.setLineDash(dash || []); ctx2d.stroke();
+    ctx2d.setLineDash([]);
+  }
+  function drawStudy() {
+    const g = S.study.geometry;
+    stroke(g.edges.port, "#c08040", 2); stroke(g.edges.starboard, "#c08040", 2);
+    stroke(g.centreline, "#d4a017", 1.5, [8, 6]);
+    let drawn = 0;
+    for (const contact of [false, true]) { // one path per colour: hundreds of tracks in two strokes
+      ctx2d.beginPath();
+      for (const t of g.tracks) {
+        if (!!t.contact !== contact || t.x.length < 2) continue;
+        polyline(t.x.map((x, i) => [x, t.y[i]]));
+        drawn += 1;
+      }
+      const alpha = Math.min(0.8, Math.max(0.15, 8 / Math.max(1, g.tracks.length))); // fainter when there are many
+      ctx2d.strokeStyle = contact ? `rgba(240, 18, 190, ${Math.max(alpha, 0.5)})` : `rgba(127, 219, 255, ${alpha})`;
+      ctx2d.lineWidth = 1; ctx2d.stroke();
+    }
+    const env = g.envelopes || {};
+    for (const side of ["port", "stbd"]) {
+      if (env[`${side}_p95`]) stroke(env[`${side}_p95`], "#ff4f6d", 2);
+      if (env[`${side}_p99`]) stroke(env[`${side}_p99`], "#ff4f6d", 2, [2, 4]);
+    }
+    S.study.drawnTracks = drawn;
+  }
   function draw() {
     const w = canvas.clientWidth, h = canvas.clientHeight;
     ctx2d.clearRect(0, 0, w, h);
     if (!S.mapOn) drawGrid(w, h);
+    if (S.study) { drawStudy(); return; }
     const sc = S.scenario;
     if (!sc) return;
     const pts = points();
@@ -311,11 +357,69 @@
   }
   function buttons() {
     const active = !!(S.run && ["queued", "starting", "running"].includes(S.run.status));
-    $("btn-start").disabled = active || !S.scenario;
+    $("btn-start").disabled = active || !S.scenario || !!S.study;
+    $("study-select").disabled = active;
     $("btn-end").disabled = !active;
     $("btn-rerun").disabled = active || !S.lastScenario;
     $("case-select").disabled = active;
     $("upload").disabled = active;
+  }
+
+  // ---- studies ---------------------------------------------------------------------------------------
+  function fmtPct(p) { return p === null || p === undefined ? "\u2013" : `${(100 * p).toFixed(1)} %`; }
+  function updateStudyPanel() {
+    const st = S.study;
+    if (!st) return;
+    const j = st.summary || {};
+    $("s-name").textContent = `${st.name} (${st.id})`;
+    $("s-runs").textContent = `${j.completed} of ${j.runs}` + (j.failed ? `, ${j.failed} failed` : "");
+    const ci = j.bank_contact_ci95 || [];
+    $("s-contact").textContent = fmtPct(j.bank_contact_probability)
+      + (ci.length === 2 ? ` (${(100 * ci[0]).toFixed(1)}\u2013${(100 * ci[1]).toFixed(1)} %)` : "");
+    $("s-p95").textContent = fmt(j.max_width_p95_m, 0, "m");
+    $("s-p99").textContent = fmt(j.max_width_p99_m, 0, "m");
+    $("s-channel").textContent = fmt(j.channel_width_m, 0, "m");
+    $("s-pianc").textContent = fmt(j.pianc_width_m, 0, "m");
+    $("s-report").href = `/studies/${encodeURIComponent(st.id)}/report` + (token ? `?token=${encodeURIComponent(token)}` : "");
+  }
+  async function showStudy(id) {
+    try {
+      const [st, geo] = await Promise.all([
+        api(`/studies/${encodeURIComponent(id)}`),
+        api(`/studies/${encodeURIComponent(id)}/geometry?max_tracks=${MAX_STUDY_TRACKS}`),
+      ]);
+      S.study = { id: st.id, name: st.name, summary: st.summary, geometry: geo, drawnTracks: 0 };
+      S.selected = null;
+      document.body.classList.add("study-mode");
+      updateStudyPanel(); buttons(); fit();
+      const total = geo.tracks_total === undefined ? geo.tracks.length : geo.tracks_total;
+      setStatus(`study ${st.name}: ${total} tracks` + (total > geo.tracks.length ? ` (${geo.tracks.length} drawn)` : "")
+        + "; pick a case to leave the study");
+    } catch (e) { setStatus(`study ${id}: ${e.message || e}`, true); }
+  }
+  function hideStudy() { // back to the case or run
+    if (!S.study) return;
+    S.study = null;
+    document.body.classList.remove("study-mode");
+    $("study-select").value = "";
+    buttons(); fit(); updatePanel(); drawPlots();
+  }
+  async function refreshStudies() {
+    try {
+      const studies = (await api("/studies?limit=100")).filter((s) => s.status === "finished");
+      const sel = $("study-select");
+      const keep = S.study ? S.study.id : sel.value;
+      const want = ['<option value="">(studies)</option>'].concat(studies.map((s) => s.id)).join("|");
+      if (sel.dataset.list === want) return; // unchanged: keep the open list as it is
+      sel.dataset.list = want;
+      sel.innerHTML = '<option value="">(studies)</option>';
+      for (const s of studies) {
+        const o = document.createElement("option");
+        o.value = s.id; o.textContent = `${s.name} (${s.runs} runs, ${s.id})`;
+        sel.appendChild(o);
+      }
+      sel.value = studies.some((s) => s.id === keep) ? keep : "";
+    } catch (e) { /* the list is a convenience */ }
   }
 
   // ---- scenario --------------------------------------------------------------------------------------
@@ -328,9 +432,11 @@
     setStatus(`${label}: ${sc.waypoints.length} waypoints; drag them, then Start`);
   }
   async function loadCase(name) {
+    hideStudy();
     try { await setScenario(await api(`/cases/${encodeURIComponent(name)}`), name); } catch (e) { setStatus(String(e.message || e), true); }
   }
   async function upload(file) {
+    hideStudy();
     const text = await file.text();
     const isJson = file.name.toLowerCase().endsWith(".json");
     try {
@@ -365,6 +471,7 @@
     try { await api(`/runs/${S.run.id}/stop`, { method: "POST" }); } catch (e) { setStatus(`end: ${e.message || e}`, true); }
   }
   function watch(id) {
+    hideStudy();
     if (S.ws) { S.ws.onclose = null; S.ws.close(); }
     S.run = { id: id, status: "queued" };
     S.snap = null; S.track = []; S.stateCount = 0;
@@ -451,6 +558,7 @@
 
   // ---- interaction -----------------------------------------------------------------------------------
   function hit(px, py) {
+    if (S.study) return null; // the study's map has nothing to drag
     const pts = points();
     for (let i = pts.length - 1; i >= 0; i--) {
       const [sx, sy] = worldToScreen(pts[i][0], pts[i][1]);
@@ -458,7 +566,7 @@
     }
     return null;
   }
-  const editable = () => !!S.scenario && !(S.run && ["queued", "starting", "running"].includes(S.run.status));
+  const editable = () => !!S.scenario && !S.study && !(S.run && ["queued", "starting", "running"].includes(S.run.status));
   function local(ev) { const r = canvas.getBoundingClientRect(); return [ev.clientX - r.left, ev.clientY - r.top]; }
   canvas.addEventListener("pointerdown", (ev) => {
     const [px, py] = local(ev);
@@ -560,11 +668,13 @@
       $("btn-rerun").addEventListener("click", () => { if (S.lastScenario) { S.scenario = JSON.parse(JSON.stringify(S.lastScenario)); start(S.scenario); } });
       $("btn-fit").addEventListener("click", fit);
       $("run-select").addEventListener("change", (ev) => { if (ev.target.value) watch(ev.target.value); });
+      $("study-select").addEventListener("change", (ev) => { if (ev.target.value) showStudy(ev.target.value); else hideStudy(); });
       setupMap();
       resize();
       await loadCase(initial);
       await refreshRuns();
-      setInterval(refreshRuns, 2000);
+      await refreshStudies();
+      setInterval(() => { refreshRuns(); refreshStudies(); }, 2000);
       document.body.dataset.ready = "1";
     } catch (e) {
       setStatus(`cannot reach the server: ${e.message || e}`, true);
@@ -580,6 +690,7 @@
     state: S,
     waypointScreen: (i) => { const p = points()[i]; const r = canvas.getBoundingClientRect(); const [x, y] = worldToScreen(p[0], p[1]); return [r.left + x, r.top + y]; },
     screenToWorld: screenToWorld,
+    worldToScreen: (x, y) => { const r = canvas.getBoundingClientRect(); const [sx, sy] = worldToScreen(x, y); return [r.left + sx, r.top + sy]; },
   };
   init();
 })();

@@ -213,3 +213,55 @@ def test_viewer_canvas_follows_its_box_when_the_toolbar_wraps(tmp_path: Path, ch
                 page.wait_for_function(_CANVAS_FITS, timeout=3_000)
         finally:
             browser.close()
+
+
+def test_viewer_shows_a_finished_study(tmp_path: Path, chromium: Path) -> None:
+    """POST the short test study, let it finish, pick it in the viewer: its channel, every run's track and the
+    envelopes are drawn on the metric canvas and the panel holds its headline figures.  Oracle: the study's own
+    ``GET /studies/{id}`` (runs, PIANC width) and map (one drawn track per run, all inside the canvas)."""
+    from playwright import sync_api
+
+    from test_web_studies import SHORT_STUDY, wait_study
+
+    settings = ServerSettings(port=0, data_dir=tmp_path / "data", study_workers=1)
+    ARTIFACTS.mkdir(exist_ok=True)
+    shot = ARTIFACTS / "viewer_study.png"
+    with serve_in_thread(settings) as base, sync_api.sync_playwright() as pw:
+        sid = _post(f"{base}/studies", {"study": SHORT_STUDY, "workers": 1})["id"]
+        st = wait_study(lambda p: _get(base + p), sid, until=("finished",))
+        browser = _launch(pw, chromium, tmp_path / "chromium-profile")
+        try:
+            page = browser.pages[0] if browser.pages else browser.new_page()
+            blocked: list[str] = []
+            _loopback_only(page, blocked)
+            errors: list[str] = []
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(base + "/", wait_until="load")
+            page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+            page.wait_for_selector(f"#study-select option[value='{sid}']", state="attached", timeout=10_000)
+            page.select_option("#study-select", sid)
+            page.wait_for_function(
+                "(n) => { const s = window.shipsimViewer.state.study; return s && s.drawnTracks === n; }",
+                arg=SHORT_STUDY["runs"], timeout=10_000,
+            )
+            geo = page.evaluate("window.shipsimViewer.state.study.geometry")
+            assert len(geo["tracks"]) == SHORT_STUDY["runs"] and set(geo["envelopes"]) >= {"port_p95", "stbd_p99"}
+            for t in geo["tracks"]:  # the fitted view holds every track
+                for x, y in ((t["x"][0], t["y"][0]), (t["x"][-1], t["y"][-1])):
+                    sx, sy = page.evaluate("([x, y]) => window.shipsimViewer.worldToScreen(x, y)", [x, y])
+                    assert 0 <= sx <= 1400 and 0 <= sy <= 860, (x, y, sx, sy)
+            assert page.is_visible("#study-panel") and not page.is_visible("#panel")
+            assert page.text_content("#s-runs") == "3 of 3"
+            assert page.text_content("#s-pianc") == f"{st['summary']['pianc_width_m']:.0f} m"
+            assert page.get_attribute("#s-report", "href") == f"/studies/{sid}/report"
+            assert page.is_disabled("#btn-start")  # a study is not started from the viewer
+            page.screenshot(path=str(shot))
+            page.select_option("#case-select", "case05")  # picking a case leaves the study
+            page.wait_for_function("(window.shipsimViewer.state.scenario || {}).name === 'case05'")
+            assert page.evaluate("window.shipsimViewer.state.study") is None
+            assert page.is_visible("#panel") and page.eval_on_selector("#study-select", "e => e.value") == ""
+            assert not errors, errors
+            assert not blocked, blocked
+        finally:
+            browser.close()
+    assert shot.stat().st_size > 10_000

@@ -1,7 +1,8 @@
 """Speed of a channel study: the built-in demo_channel (500 runs by default) on the local process pool.
 
 The same study runs twice, with 1 worker and with 2, each into a fresh folder, the whole of ``run_study``
-timed (pool start, every run computed and stored, the statistics, the report).  Beside it, in the same process,
+timed (its pool's start, every run computed and stored, the statistics, the report; the forkserver the pools
+start from is started once before, untimed).  Beside it, in the same process,
 the single-run closed loop over the study's own scenarios (``LiveRun(...).run()``, setup and result included,
 as benchmarks/closed_loop.py measures it) and the scalar baseline (benchmarks/baseline.py).
 
@@ -64,6 +65,9 @@ def main() -> None:
     single = single_run_rate(study, min(args.reference_runs, args.runs))
     print(f"single-run closed loop: {single:,.0f} steps/s (setup and result included)")
     with tempfile.TemporaryDirectory(prefix="shipsim-bench-study-") as tmp:
+        # untimed: start the pool's forkserver (it imports the study code once per process), so that neither
+        # timed study pays for it
+        run_study(study, runs=2, workers=2, out=Path(tmp) / "warm", progress=False, report=False)
         t1, steps1, done1 = timed_study(study, args.runs, 1, Path(tmp) / "w1")
         print(f"1 worker:  {done1} runs, {steps1:,} steps in {t1:.2f} s = {steps1 / t1:,.0f} steps/s")
         t2, steps2, done2 = timed_study(study, args.runs, 2, Path(tmp) / "w2")

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 from fastapi import APIRouter, Depends, HTTPException, Query, Request
 from fastapi.responses import FileResponse, JSONResponse, Response
 from pydantic import ValidationError
+from starlette.concurrency import run_in_threadpool
 
 from shipsim.jsonsafe import json_safe
 from shipsim.status import RunStatus
@@ -259,10 +260,12 @@ async def create_study(
         raise FieldError([(f"{query}workers", f"{n_workers} workers; this machine has {_cores()} cores")])
     if n_runs is not None and n_runs > c.settings.max_study_runs:
         raise FieldError([(f"{query}runs", f"{n_runs} runs; this server runs at most {c.settings.max_study_runs}")])
-    study = check_study(data, runs=n_runs, max_runs=c.settings.max_study_runs)
+    # off the event loop: the first study loads the study code, and run 0's scenario is built
+    study = await run_in_threadpool(check_study, data, runs=n_runs, max_runs=c.settings.max_study_runs)
     n = n_workers or c.settings.study_workers or _cores()
     try:
-        study_id = c.studies.submit(study.model_dump(mode="json"), source=source, workers=min(n, study.runs))
+        study_id = await run_in_threadpool(c.studies.submit, study.model_dump(mode="json"), source=source,
+                                           workers=min(n, study.runs))
     except ServerBusyError as exc:
         raise HTTPException(status_code=503, detail={"success": False, "message": str(exc)}) from None
     rec = c.store.get_study(study_id)

@@ -186,3 +186,15 @@ def test_an_outcome_round_trips_through_its_files(tmp_path):
     back = RunOutcome.read(tmp_path, 0, timeseries=True)
     assert back.summary() == o.summary()
     assert back.bins.equals(o.bins) and back.timeseries.equals(o.timeseries)
+
+
+def test_a_study_whose_every_run_failed_still_reports(tmp_path):
+    from shipsim.studies.report import write_report
+
+    s = _study()
+    summary = summarize(s, [], {0: "worker lost", 1: "worker lost"})
+    j = summary.to_json()
+    assert j["completed"] == 0 and j["failed"] == 2 and j["bank_contact_probability"] is None
+    files = write_report(summary, tmp_path)
+    assert (tmp_path / "report.html") in files
+    assert "<h1>Channel study t</h1>" in (tmp_path / "report.html").read_text()

@@ -189,15 +189,17 @@ def write_html(summary: StudySummary, figures: dict[str, Path], path: Path) -> P
     s = summary.study
     ci = j["bank_contact_ci95"]
     prob = j["bank_contact_probability"]
+    def metres(v: float | None) -> str:
+        return "-" if v is None else f"{v:.0f} m"
+
     head = [
         ("vessel", s.vessel), ("autopilot", s.autopilot), ("runs", f"{j['completed']} completed of {j['runs']}, "
                                                                    f"{j['failed']} failed"),
         ("statuses", ", ".join(f"{k} {v}" for k, v in j["statuses"].items())),
-        ("channel", f"{s.channel.legs} legs, width {j['channel_width_m']:.0f} m, depth {s.channel.depth:g} m"),
+        ("channel", f"{s.channel.legs} legs, width {metres(max(s.channel.leg_widths()))}, depth {s.channel.depth:g} m"),
         ("bank contact", "-" if prob is None else f"{100 * prob:.1f} % of the runs (95 % interval "
                                                  f"{100 * ci[0]:.1f} to {100 * ci[1]:.1f} %)"),
-        ("widest 95 % / 99 % envelope", f"{j['max_width_p95_m'] or math.nan:.0f} m / "
-                                       f"{j['max_width_p99_m'] or math.nan:.0f} m"),
+        ("widest 95 % / 99 % envelope", f"{metres(j['max_width_p95_m'])} / {metres(j['max_width_p99_m'])}"),
         ("PIANC 2014 concept width", f"{j['pianc_width_m']:.0f} m ({j['pianc_verified_width_m']:.0f} m from the "
                                      "verified terms only)"),
     ]

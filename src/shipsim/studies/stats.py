@@ -36,7 +36,9 @@ def wilson_interval(k: int, n: int, z: float = Z95) -> tuple[float, float]:
     den = 1.0 + z * z / n
     centre = (p + z * z / (2.0 * n)) / den
     half = z * math.sqrt(p * (1.0 - p) / n + z * z / (4.0 * n * n)) / den
-    return max(0.0, centre - half), min(1.0, centre + half)
+    lo = 0.0 if k == 0 else max(0.0, centre - half)  # exact at the ends (centre - half is 0 up to rounding)
+    hi = 1.0 if k == n else min(1.0, centre + half)
+    return lo, hi
 
 
 def bin_statistics(outcomes: list[RunOutcome]) -> pd.DataFrame:

@@ -197,4 +197,5 @@ def test_a_study_whose_every_run_failed_still_reports(tmp_path):
     assert j["completed"] == 0 and j["failed"] == 2 and j["bank_contact_probability"] is None
     files = write_report(summary, tmp_path)
     assert (tmp_path / "report.html") in files
-    assert "<h1>Channel study t</h1>" in (tmp_path / "report.html").read_text()
+    page = (tmp_path / "report.html").read_text()
+    assert "<h1>Channel study t</h1>" in page and "worker lost" in page

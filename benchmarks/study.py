@@ -45,10 +45,10 @@ def single_run_rate(study, runs: int) -> float:
     return steps / wall
 
 
-def timed_study(study, runs: int, workers: int, folder: Path) -> tuple[float, int, int]:
+def timed_study(study, runs: int, workers: int, folder: Path, timeseries: bool = True) -> tuple[float, int, int]:
     """(wall s, simulated steps, completed runs) of the whole study on ``workers`` processes."""
     t0 = time.perf_counter()
-    summary = run_study(study, runs=runs, workers=workers, out=folder, progress=False)
+    summary = run_study(study, runs=runs, workers=workers, out=folder, progress=False, timeseries=timeseries)
     wall = time.perf_counter() - t0
     steps = sum(int(o.metrics["steps"]) for o in summary.outcomes)
     return wall, steps, len(summary.outcomes)
@@ -59,6 +59,8 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=500)
     ap.add_argument("--study", default="demo_channel")
     ap.add_argument("--reference-runs", type=int, default=20, help="scenarios of the single-run reference")
+    ap.add_argument("--no-timeseries", action="store_true", help="store no run's whole time series (as "
+                    "shipsim study --no-timeseries)")
     args = ap.parse_args()
     study = load_study(args.study)
     baseline = scalar_baseline()
@@ -68,13 +70,14 @@ def main() -> None:
         # untimed: start the pool's forkserver (it imports the study code once per process), so that neither
         # timed study pays for it
         run_study(study, runs=2, workers=2, out=Path(tmp) / "warm", progress=False, report=False)
-        t1, steps1, done1 = timed_study(study, args.runs, 1, Path(tmp) / "w1")
+        t1, steps1, done1 = timed_study(study, args.runs, 1, Path(tmp) / "w1", not args.no_timeseries)
         print(f"1 worker:  {done1} runs, {steps1:,} steps in {t1:.2f} s = {steps1 / t1:,.0f} steps/s")
-        t2, steps2, done2 = timed_study(study, args.runs, 2, Path(tmp) / "w2")
+        t2, steps2, done2 = timed_study(study, args.runs, 2, Path(tmp) / "w2", not args.no_timeseries)
         print(f"2 workers: {done2} runs, {steps2:,} steps in {t2:.2f} s = {steps2 / t2 / 2:,.0f} steps/s per worker")
     assert steps1 == steps2, "the same study gave other runs on 2 workers"
     print(json.dumps({
-        "benchmark": "study", "study": study.name, "runs": args.runs, "wall_s": round(t2, 3),
+        "benchmark": "study", "study": study.name, "runs": args.runs, "timeseries": not args.no_timeseries,
+        "wall_s": round(t2, 3),
         "runs_per_s": round(done2 / t2, 2), "parallel_efficiency": round(t1 / (2.0 * t2), 3),
         "overhead_ratio": round(steps1 / t1 / single, 3),
         "overhead_ratio_2_workers": round(steps2 / t2 / 2 / single, 3),

@@ -43,6 +43,9 @@ def register(app: typer.Typer) -> None:
         only: Annotated[int | None, typer.Option("--only", min=0, help="compute run I alone (0-based) and print "
                                                                       "its summary")] = None,
         as_json: Annotated[bool, typer.Option("--json", help="print only the JSON summary object")] = False,
+        no_timeseries: Annotated[bool, typer.Option(
+            "--no-timeseries", help="store no run's whole time series (about 5 MB a run; the statistics, the "
+                                    "tracks and the report do not need them)")] = False,
     ) -> None:
         """Run a channel study: many runs, track envelopes, the width they need beside PIANC's, report.html."""
         from shipsim.studies.config import load_study
@@ -59,7 +62,7 @@ def register(app: typer.Typer) -> None:
                 _print_one(summary_one, as_json)
                 return
             summary = run_study(study, runs=runs, workers=workers, dask=dask, out=out, resume=resume,
-                                progress=not as_json)
+                                progress=not as_json, timeseries=not no_timeseries)
         except ShipsimError as exc:
             raise fail(exc) from None
         except KeyboardInterrupt:

@@ -355,10 +355,20 @@ def run_one(study: Study, index: int, *, runs: int | None = None, compute: Compu
     return compute(study, index)
 
 
+@dataclass(frozen=True)
+class WithoutTimeseries:
+    """A one-run function whose outcomes drop their time series (so none is stored): picklable for the workers."""
+
+    compute: ComputeRun
+
+    def __call__(self, study: Study, index: int) -> RunOutcome:
+        return dataclasses.replace(self.compute(study, index), timeseries=None)
+
+
 def run_study(
     study: Study, *, runs: int | None = None, workers: int | None = None, dask: str | None = None,
     out: str | os.PathLike[str] | None = None, resume: bool = False, only: int | None = None, progress: bool = True,
-    max_retries: int = 2, compute: ComputeRun = compute_run, report: bool = True,
+    max_retries: int = 2, compute: ComputeRun = compute_run, report: bool = True, timeseries: bool = True,
 ) -> StudySummary:
     """Run ``study`` (``runs`` of it, default its own) and return its summary.
 
@@ -366,9 +376,13 @@ def run_study(
     the local pool); ``out``: the study folder (default ``runs/studies/<name>``); ``resume``: compute only the runs
     not stored in ``out`` yet (the stored study must be the same); ``only``: compute run ``only`` alone, in this
     process, store nothing and return its one-run summary; ``max_retries``: times a run is re-run after its
-    worker died; ``report``: write the report (figures, tables, report.html) into the folder at the end.
+    worker died; ``report``: write the report (figures, tables, report.html) into the folder at the end;
+    ``timeseries``: store every run's whole time series (``runs/run_00017.parquet``, about 5 MB for a 20-minute
+    passage; without it a run stores its status, metrics, per-bin figures and decimated track only).
     """
     study = study.with_runs(runs)
+    if not timeseries:
+        compute = WithoutTimeseries(compute)
     if workers is not None and workers < 1:
         raise InputError(f"--workers must be >= 1, got {workers}")
     if max_retries < 0:

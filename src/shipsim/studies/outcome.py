@@ -8,7 +8,9 @@ temporary name and renamed, so a folder never holds half a run.
 
 from __future__ import annotations
 
+import functools
 import json
+import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -91,9 +93,8 @@ class RunOutcome:
             write_timeseries(self.timeseries, tmp)
             tmp.replace(d / f"{stem}.parquet")
         doc = {"index": self.index, "condition": self.condition, "seed": self.seed, "status": self.status.value,
-               "message": self.message, "metrics": json_safe(self.metrics),
-               "bins": json_safe(self.bins.to_dict(orient="list")),
-               "track": json_safe(self.track.to_dict(orient="list"))}
+               "message": self.message, "metrics": json_safe(self.metrics), "bins": _columns(self.bins),
+               "track": _columns(self.track)}
         tmp = d / f".{stem}.json.tmp"
         tmp.write_text(json.dumps(doc))
         tmp.replace(d / f"{stem}.json")
@@ -120,6 +121,24 @@ class RunOutcome:
         return sorted(int(p.stem.removeprefix("run_")) for p in d.glob("run_*.json")) if d.is_dir() else []
 
 
+def _columns(df: pd.DataFrame) -> dict[str, list[Any]]:
+    """A frame's columns as JSON lists (NaN and infinities as None), fast: a study stores one per run."""
+    out: dict[str, list[Any]] = {}
+    for c in df.columns:
+        values = df[c].to_numpy().tolist()
+        out[str(c)] = [None if isinstance(v, float) and not math.isfinite(v) else v for v in values]
+    return out
+
+
+@functools.lru_cache(maxsize=8)
+def hull_outline(vessel: str) -> np.ndarray:
+    """The waterline outline of ``vessel`` (a name or a file) for the swept path, float64[OUTLINE_POINTS, 2]
+    (forward, port; m); read once per process."""
+    outline = np.ascontiguousarray(load_vessel(vessel).hull_outline(OUTLINE_POINTS), dtype=np.float64)
+    outline.setflags(write=False)
+    return outline
+
+
 def write_timeseries(ts: pd.DataFrame, path: Path) -> None:
     """A run's time series as Parquet, written fast (about 8 ms for 20,000 rows, a quarter of pandas' default):
     the columns handed to Arrow as they are, no dictionaries or statistics (floats that hardly repeat), no
@@ -140,7 +159,9 @@ def run_bins(study: Study, ts: pd.DataFrame, outline: np.ndarray) -> pd.DataFram
     stbd = np.full(nb, -np.inf)
     dt = float(ts["time"].iloc[1] - ts["time"].iloc[0]) if len(ts) > 1 else SWEPT_EVERY_S
     every = max(1, round(SWEPT_EVERY_S / dt))
-    rows = np.unique(np.r_[np.arange(0, len(ts), every), len(ts) - 1]) if len(ts) else np.zeros(0, np.int64)
+    rows = np.arange(0, len(ts), every)
+    if len(ts) and rows[-1] != len(ts) - 1:
+        rows = np.append(rows, len(ts) - 1)
     swept_bins(ts["x"].to_numpy(np.float64)[rows], ts["y"].to_numpy(np.float64)[rows],
                ts["theta"].to_numpy(np.float64)[rows], outline, cl, float(study.bin_m), port, stbd)
     port[~np.isfinite(port)] = np.nan
@@ -169,7 +190,7 @@ def compute_run(study: Study, index: int) -> RunOutcome:
     and its swept path per chainage bin."""
     scenario, condition = run_scenario(study, index)
     result = run_closed_loop(scenario)
-    outline = np.ascontiguousarray(load_vessel(study.vessel).hull_outline(OUTLINE_POINTS), dtype=np.float64)
+    outline = hull_outline(study.vessel)
     ts = result.timeseries
     return RunOutcome(index=index, condition=condition, seed=scenario.seed, status=result.status,
                       metrics=dict(result.metrics), bins=run_bins(study, ts, outline), track=decimated_track(ts),

@@ -23,7 +23,7 @@ def test_builtins_are_package_data() -> None:
     assert resources.builtin_dir("vessels") == root / "vessels"
     assert resources.resolve("vessels", "kvlcc2") == root / "vessels" / "kvlcc2.toml"
     assert resources.builtin_names("environments") == ["calm", "case11", "main"]
-    assert resources.builtin_names("studies") == []  # a kind with no built-ins yet is not an error unless required
+    assert "demo_channel" in resources.builtin_names("studies")
 
 
 def test_shipsim_data_is_searched_first_and_names_are_the_union(

@@ -83,6 +83,10 @@ def test_viewer_drag_start_case3_watch_and_end(tmp_path: Path, chromium: Path) -
             page.on("pageerror", lambda e: errors.append(str(e)))
             page.goto(base + "/", wait_until="load")
             page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+            # case03 is the viewer's first case already, and picking it again reloads it: pick another case
+            # first, so that no reload is still in flight (it would undo the drag below) once case03 is shown
+            page.select_option("#case-select", "case01")
+            page.wait_for_function("(window.shipsimViewer.state.scenario || {}).name === 'case01'")
             page.select_option("#case-select", "case03")
             page.wait_for_function("(window.shipsimViewer.state.scenario || {}).name === 'case03'")
             before = page.evaluate("window.shipsimViewer.state.scenario.waypoints[1]")

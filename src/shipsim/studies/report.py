@@ -42,6 +42,16 @@ def envelope_xy(summary: StudySummary, column: str, side: float) -> np.ndarray:
     return np.column_stack([px - off * ty, py + off * tx])
 
 
+def _save(fig: plt.Figure, ax: plt.Axes, path: Path) -> Path:
+    """Grid, legend, layout; write the figure to ``path`` (PNG) and close it."""
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def geometry(summary: StudySummary) -> dict[str, object]:
     """What a map of the study draws, JSON-ready (m, earth frame): the centreline, the two channel edges, every
     run's decimated track (x, y) and the 95 % / 99 % port and starboard envelopes (polylines at the bins' middle
@@ -83,12 +93,7 @@ def plot_tracks(summary: StudySummary, path: Path) -> Path:
     ax.set_xlabel("x (east) [m]")
     ax.set_ylabel("y (north) [m]")
     ax.set_title(f"{summary.study.name}: {len(summary.outcomes)} tracks of {summary.study.vessel}")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, ax, path)
 
 
 def plot_width(summary: StudySummary, path: Path) -> Path:
@@ -104,12 +109,7 @@ def plot_width(summary: StudySummary, path: Path) -> Path:
     ax.set_xlabel("chainage [m]")
     ax.set_ylabel("width [m]")
     ax.set_title("Width the swept paths need along the channel")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, ax, path)
 
 
 def worst_bin(summary: StudySummary) -> int | None:
@@ -133,12 +133,7 @@ def plot_excursions(summary: StudySummary, path: Path) -> Path:
         ax.set_title(f"Excursions at the worst bin, chainage {summary.bins_table['chainage_m'].iat[k]:.0f} m")
     ax.set_xlabel("excursion from the centreline [m]")
     ax.set_ylabel("runs")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, ax, path)
 
 
 def plot_contact(summary: StudySummary, path: Path) -> Path:
@@ -152,12 +147,7 @@ def plot_contact(summary: StudySummary, path: Path) -> Path:
     ax.set_ylim(0.0, 1.0)
     ax.set_xlabel("chainage [m]")
     ax.set_ylabel("probability")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, ax, path)
 
 
 def write_tables(summary: StudySummary, out_dir: Path) -> list[Path]:

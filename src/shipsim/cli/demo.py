@@ -57,22 +57,11 @@ def _demo_study() -> None:
     import shutil
     from pathlib import Path
 
+    from shipsim.cli.study import print_summary
     from shipsim.studies import load_study
     from shipsim.studies.execute import run_study
 
     folder = Path(DEMO_STUDY_DIR)
     shutil.rmtree(folder, ignore_errors=True)
     summary = run_study(load_study("demo_channel"), runs=DEMO_STUDY_RUNS, out=folder, progress=True)
-    j = summary.to_json()
-    t = Table(title=f"Channel study {j['name']}: {j['completed']} runs ({j['failed']} failed), "
-                    f"{summary.study.vessel}, channel {j['channel_width_m']:.0f} m wide")
-    t.add_column("width")
-    t.add_column("m", justify="right")
-    t.add_row("PIANC 2014 concept width (one-way)", f"{j['pianc_width_m']:.0f}")
-    t.add_row("  of which verified terms", f"{j['pianc_verified_width_m']:.0f}")
-    t.add_row("widest 95 % envelope (simulated)", f"{j['max_width_p95_m']:.0f}")
-    t.add_row("widest 99 % envelope (simulated)", f"{j['max_width_p99_m']:.0f}")
-    Console().print(t)
-    lo, hi = j["bank_contact_ci95"]
-    typer.echo(f"bank contact in {100 * j['bank_contact_probability']:.0f} % of the runs (95 % interval "
-               f"{100 * lo:.0f} to {100 * hi:.0f} %); report: {folder / 'report.html'}")
+    print_summary(summary.to_json())

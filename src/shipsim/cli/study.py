@@ -103,6 +103,14 @@ def print_summary(doc: dict[str, Any]) -> None:
     statuses = doc.get("statuses") or {}
     table.add_row("run statuses", ", ".join(f"{k} {v}" for k, v in statuses.items()) or "-")
     _out_console().print(table)
+    pianc = Table(title="PIANC 2014 concept width (one-way, outer channel): the class of each term, derived from the "
+                        "study or a \\[pianc] design input")
+    for col in ("term", "class", "basis", "B", "m", "source"):
+        pianc.add_column(col, justify="right" if col in ("B", "m") else "left")
+    for r in (doc.get("pianc") or {}).get("rows", []):
+        pianc.add_row(r["factor"], r["class"], r["basis"], f"{r['beams']:.2f}", f"{r['metres']:.1f}",
+                      "PIANC 2014 (verified)" if r["verified"] else "UNVERIFIED (secondary source)")
+    _out_console().print(pianc)
     for index, why in (doc.get("failures") or {}).items():
         typer.echo(f"run {index} failed: {why}")
     if doc.get("out"):

@@ -258,3 +258,6 @@ def test_demo_prints_the_tanker_table() -> None:
     res = runner.invoke(app, ["demo"])
     assert res.exit_code == 0, res.output
     assert "tanker_l186" in res.stdout and "7/7 IMO criteria met" in res.stdout
+    # and the short channel study: the PIANC width beside the simulated widths, and where the report is
+    assert "PIANC 2014 concept width" in res.stdout and "95 % envelope" in res.stdout
+    assert "report: runs/demo/demo_channel/report.html" in res.stdout

@@ -52,6 +52,8 @@ def main(repeats: int = 7) -> dict[str, float]:
             best = min(best, el)
     # the Python-facing path (one Simulator.step per call, as the node layer uses it), for reference
     sim.reset(ShipState(u=vessel.service_speed, propeller=n_sp))
+    sim.step(0.0, n_sp)  # untimed: binds the step's compiled entry point (as run 0 above loads the cache)
+    sim.reset(ShipState(u=vessel.service_speed, propeller=n_sp))
     m = 5000
     t0 = time.perf_counter()
     for i in range(m):

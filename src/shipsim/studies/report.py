@@ -20,6 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib.collections import LineCollection
 
 from shipsim.studies.channel import centreline, channel_edges
 from shipsim.studies.stats import StudySummary
@@ -81,8 +82,8 @@ def plot_tracks(summary: StudySummary, path: Path) -> Path:
     ax.plot(stbd_edge[:, 0], stbd_edge[:, 1], color="saddlebrown", lw=1.5)
     cl = np.asarray(ch.centreline)
     ax.plot(cl[:, 0], cl[:, 1], "--", color="goldenrod", lw=1.0, label="centreline")
-    for o in summary.outcomes:
-        ax.plot(o.track["x"], o.track["y"], color="tab:blue", lw=0.4, alpha=0.25)
+    tracks = [np.column_stack([o.track["x"].to_numpy(), o.track["y"].to_numpy()]) for o in summary.outcomes]
+    ax.add_collection(LineCollection(tracks, colors="tab:blue", linewidths=0.4, alpha=0.25))  # one artist
     if not summary.bins_table.empty:
         for q, style in ((95, "-"), (99, ":")):
             for side, col in ((1.0, f"port_p{q}_m"), (-1.0, f"stbd_p{q}_m")):

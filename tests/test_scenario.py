@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from shipsim.errors import ConfigError, UnknownNameError
@@ -68,3 +70,17 @@ def test_unknown_case_name_lists_the_builtins() -> None:
         load_scenario("no_such_case")
     with pytest.raises(ConfigError, match="1 to 11"):
         case_scenario(12)
+
+
+def test_a_scenario_holding_its_environment_round_trips_through_json() -> None:
+    """A study's run carries its sampled environment in the scenario; the launcher hands scenarios to its nodes as
+    JSON, where the deep-water depth (inf) must come back as inf (pydantic's default writes null)."""
+    from shipsim.environment import load_environment
+    from shipsim.run import run_scenario
+    from shipsim.scenario import Scenario
+
+    named = load_scenario("case03").model_copy(update={"time_limit_s": 30.0})
+    inline = named.model_copy(update={"environment": load_environment("main")})
+    back = Scenario.model_validate_json(inline.model_dump_json())
+    assert back == inline and math.isinf(back.environment.water_depth)
+    assert run_scenario(back).timeseries.equals(run_scenario(named).timeseries)

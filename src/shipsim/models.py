@@ -15,9 +15,10 @@ Finite = Annotated[float, Field(allow_inf_nan=False)]
 
 
 class StrictModel(BaseModel):
-    """Frozen pydantic model that rejects unknown keys."""
+    """Frozen pydantic model that rejects unknown keys.  Infinity (a deep-water depth) is written to JSON as the
+    string ``"Infinity"``, which validates back to ``inf`` (pydantic's default, ``null``, would not)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, ser_json_inf_nan="strings")
 
 
 __all__ = ["Finite", "StrictModel"]

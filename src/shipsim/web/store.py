@@ -137,19 +137,22 @@ class RunStore:
                 (run_id, now, now, source, RunStatus.QUEUED.value, pace, seed, json.dumps(scenario)),
             )
 
-    def update(self, run_id: str, **fields: Any) -> None:
-        """Set some of status, progress, seed, metrics, error, sim_time."""
-        allowed = {"status", "progress", "seed", "metrics", "error", "sim_time"}
+    def _update_row(self, table: str, allowed: set[str], row_id: str, fields: dict[str, Any]) -> None:
+        """Set ``fields`` (some of ``allowed``) of row ``row_id`` of ``table``, and its ``updated`` time."""
         bad = set(fields) - allowed
         if bad:
-            raise KeyError(f"RunStore.update: unknown fields {sorted(bad)}")
-        if "metrics" in fields and fields["metrics"] is not None:
-            fields["metrics"] = json.dumps(fields["metrics"], allow_nan=True)
+            raise KeyError(f"RunStore: unknown {table} fields {sorted(bad)}")
         cols = ", ".join(f"{k} = ?" for k in fields)
         with self._lock:
             self._db.execute(
-                f"UPDATE runs SET {cols}, updated = ? WHERE id = ?", (*fields.values(), time.time(), run_id)
+                f"UPDATE {table} SET {cols}, updated = ? WHERE id = ?", (*fields.values(), time.time(), row_id)
             )
+
+    def update(self, run_id: str, **fields: Any) -> None:
+        """Set some of status, progress, seed, metrics, error, sim_time."""
+        if "metrics" in fields and fields["metrics"] is not None:
+            fields["metrics"] = json.dumps(fields["metrics"], allow_nan=True)
+        self._update_row("runs", {"status", "progress", "seed", "metrics", "error", "sim_time"}, run_id, fields)
 
     @staticmethod
     def _record(row: sqlite3.Row) -> RunRecord:
@@ -218,14 +221,7 @@ class RunStore:
 
     def update_study(self, study_id: str, **fields: Any) -> None:
         """Set some of status, stored, error."""
-        bad = set(fields) - {"status", "stored", "error"}
-        if bad:
-            raise KeyError(f"RunStore.update_study: unknown fields {sorted(bad)}")
-        cols = ", ".join(f"{k} = ?" for k in fields)
-        with self._lock:
-            self._db.execute(
-                f"UPDATE studies SET {cols}, updated = ? WHERE id = ?", (*fields.values(), time.time(), study_id)
-            )
+        self._update_row("studies", {"status", "stored", "error"}, study_id, fields)
 
     @staticmethod
     def _study_record(row: sqlite3.Row) -> StudyRecord:

@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -65,10 +66,16 @@ def _directional(rng: np.random.Generator, section: Any, magnitude: str, extra: 
     return out
 
 
+@functools.lru_cache(maxsize=16)
+def _fixed_environment(name: str) -> Environment:
+    """A condition's fixed environment, read once per process (a validated model is frozen: safe to share)."""
+    return load_environment(name)
+
+
 def condition_environment(condition: Condition, rng: np.random.Generator, label: str) -> Environment:
     """The environment one run meets under ``condition`` (its ranges drawn from ``rng``)."""
     if condition.environment is not None:
-        return load_environment(condition.environment)
+        return _fixed_environment(condition.environment)
     data: dict[str, Any] = {"name": label}
     if condition.current is not None:
         data["current"] = _directional(rng, condition.current, "speed")

@@ -19,6 +19,16 @@ import pandas as pd
 FIGURES = ("path", "surge", "yaw", "propeller", "rudder", "errors")
 
 
+def save_figure(fig: plt.Figure, ax: plt.Axes, path: Path) -> Path:
+    """Grid, legend and layout; write the figure to ``path`` (PNG, 110 dpi) and close it."""
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def _outline_at(outline: np.ndarray, x: float, y: float, theta: float) -> np.ndarray:
     """Hull outline (body coords: forward, port) placed at (x, y) with yaw theta (earth frame)."""
     c, s = np.cos(theta), np.sin(theta)
@@ -56,12 +66,7 @@ def plot_path(
     ax.set_xlabel("x (east) [m]")
     ax.set_ylabel("y (north) [m]")
     ax.set_title("Path following")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, ax, path)
 
 
 def _series(ts: pd.DataFrame, cols: Sequence[tuple[str, str]], ylabel: str, title: str, path: Path,
@@ -73,12 +78,7 @@ def _series(ts: pd.DataFrame, cols: Sequence[tuple[str, str]], ylabel: str, titl
     ax.set_xlabel("t [s]")
     ax.set_ylabel(ylabel)
     ax.set_title(title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, ax, path)
 
 
 def write_figures(

@@ -16,7 +16,7 @@ import os
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import AfterValidator, Field, field_validator, model_validator
 
 from shipsim import resources
 from shipsim.models import Finite, StrictModel
@@ -24,75 +24,57 @@ from shipsim.models import Finite, StrictModel
 Pair = Annotated[list[Finite], Field(min_length=2, max_length=2)]
 
 
-def _check_range(value: float | list[float], name: str, lo: float | None = None, hi: float | None = None
-                 ) -> float | list[float]:
-    vals = value if isinstance(value, list) else [value]
-    if isinstance(value, list) and value[0] > value[1]:
-        raise ValueError(f"{name}: the range [{value[0]}, {value[1]}] has low > high")
-    for v in vals:
-        if lo is not None and v < lo:
-            raise ValueError(f"{name}: {v} is below its lower bound {lo}")
-        if hi is not None and v > hi:
-            raise ValueError(f"{name}: {v} is above its upper bound {hi}")
-    return value
+def _within(lo: float | None, hi: float | None) -> AfterValidator:
+    """A check that a sampled value (a number or [low, high]) is ordered and inside [lo, hi]."""
+
+    def check(value: float | list[float]) -> float | list[float]:
+        vals = value if isinstance(value, list) else [value]
+        if isinstance(value, list) and value[0] > value[1]:
+            raise ValueError(f"the range [{value[0]}, {value[1]}] has low > high")
+        for v in vals:
+            if lo is not None and v < lo:
+                raise ValueError(f"{v} is below its lower bound {lo}")
+            if hi is not None and v > hi:
+                raise ValueError(f"{v} is above its upper bound {hi}")
+        return value
+
+    return AfterValidator(check)
 
 
 Sampled = Finite | Pair
 """A number (fixed) or [low, high] (drawn uniformly per run)."""
+Direction = Annotated[Sampled, _within(None, None)]
+"""A direction in degrees, fixed or a range."""
 
 
 class _SampledDirectional(StrictModel):
-    toward_deg: Sampled | None = Field(default=None, description="direction of travel, deg from east CCW")
-    from_deg: Sampled | None = Field(default=None, description="nautical direction it comes from, deg from north CW")
+    toward_deg: Direction | None = Field(default=None, description="direction of travel, deg from east CCW")
+    from_deg: Direction | None = Field(default=None, description="nautical direction it comes from, deg from north CW")
 
     @model_validator(mode="after")
     def _one_direction(self) -> _SampledDirectional:
         if self.toward_deg is not None and self.from_deg is not None:
             raise ValueError("give either toward_deg (from east CCW, toward) or from_deg (nautical, from), not both")
-        for key in ("toward_deg", "from_deg"):
-            v = getattr(self, key)
-            if v is not None:
-                _check_range(v, key)
         return self
 
 
 class SampledCurrent(_SampledDirectional):
     """A uniform current: speed (m/s, 0 to 10) and direction, each fixed or a range."""
 
-    speed: Sampled = 0.0
-
-    @field_validator("speed")
-    @classmethod
-    def _speed(cls, v: float | list[float]) -> float | list[float]:
-        return _check_range(v, "speed", 0.0, 10.0)
+    speed: Annotated[Sampled, _within(0.0, 10.0)] = 0.0
 
 
 class SampledWind(_SampledDirectional):
     """A steady wind at 10 m: speed (m/s, 0 to 60) and direction, each fixed or a range."""
 
-    speed: Sampled = 0.0
-
-    @field_validator("speed")
-    @classmethod
-    def _speed(cls, v: float | list[float]) -> float | list[float]:
-        return _check_range(v, "speed", 0.0, 60.0)
+    speed: Annotated[Sampled, _within(0.0, 60.0)] = 0.0
 
 
 class SampledWaves(_SampledDirectional):
     """A long-crested JONSWAP sea: significant height (m, 0 to 20), peak period (s, 1 to 30) and direction."""
 
-    height: Sampled = 0.0
-    period: Sampled = 10.0
-
-    @field_validator("height")
-    @classmethod
-    def _height(cls, v: float | list[float]) -> float | list[float]:
-        return _check_range(v, "height", 0.0, 20.0)
-
-    @field_validator("period")
-    @classmethod
-    def _period(cls, v: float | list[float]) -> float | list[float]:
-        return _check_range(v, "period", 1.0, 30.0)
+    height: Annotated[Sampled, _within(0.0, 20.0)] = 0.0
+    period: Annotated[Sampled, _within(1.0, 30.0)] = 10.0
 
 
 class Condition(StrictModel):

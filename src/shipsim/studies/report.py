@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.collections import LineCollection
 
+from shipsim.plots import save_figure
 from shipsim.studies.channel import centreline, channel_edges
 from shipsim.studies.stats import StudySummary
 
@@ -41,16 +42,6 @@ def envelope_xy(summary: StudySummary, column: str, side: float) -> np.ndarray:
     px, py = cl.x[leg] + a * tx, cl.y[leg] + a * ty
     off = side * b[column].to_numpy(np.float64)
     return np.column_stack([px - off * ty, py + off * tx])
-
-
-def _save(fig: plt.Figure, ax: plt.Axes, path: Path) -> Path:
-    """Grid, legend, layout; write the figure to ``path`` (PNG) and close it."""
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
 
 
 def geometry(summary: StudySummary) -> dict[str, object]:
@@ -94,7 +85,7 @@ def plot_tracks(summary: StudySummary, path: Path) -> Path:
     ax.set_xlabel("x (east) [m]")
     ax.set_ylabel("y (north) [m]")
     ax.set_title(f"{summary.study.name}: {len(summary.outcomes)} tracks of {summary.study.vessel}")
-    return _save(fig, ax, path)
+    return save_figure(fig, ax, path)
 
 
 def plot_width(summary: StudySummary, path: Path) -> Path:
@@ -110,7 +101,7 @@ def plot_width(summary: StudySummary, path: Path) -> Path:
     ax.set_xlabel("chainage [m]")
     ax.set_ylabel("width [m]")
     ax.set_title("Width the swept paths need along the channel")
-    return _save(fig, ax, path)
+    return save_figure(fig, ax, path)
 
 
 def worst_bin(summary: StudySummary) -> int | None:
@@ -134,7 +125,7 @@ def plot_excursions(summary: StudySummary, path: Path) -> Path:
         ax.set_title(f"Excursions at the worst bin, chainage {summary.bins_table['chainage_m'].iat[k]:.0f} m")
     ax.set_xlabel("excursion from the centreline [m]")
     ax.set_ylabel("runs")
-    return _save(fig, ax, path)
+    return save_figure(fig, ax, path)
 
 
 def plot_contact(summary: StudySummary, path: Path) -> Path:
@@ -148,7 +139,7 @@ def plot_contact(summary: StudySummary, path: Path) -> Path:
     ax.set_ylim(0.0, 1.0)
     ax.set_xlabel("chainage [m]")
     ax.set_ylabel("probability")
-    return _save(fig, ax, path)
+    return save_figure(fig, ax, path)
 
 
 def write_tables(summary: StudySummary, out_dir: Path) -> list[Path]:

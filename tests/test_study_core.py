@@ -58,6 +58,19 @@ def test_the_built_in_demo_study_loads():
     assert s.channel.legs == 3 and s.channel.leg_widths() == [220.0] * 3 and len(s.conditions) == 2
 
 
+def test_the_built_in_shallow_study_is_what_it_says():
+    """shallow_sbend: h/T <= 1.5 between sloped banks, two opposite bends, a width near its PIANC concept width."""
+    s = load_study("shallow_sbend")
+    assert s.channel.depth / load_vessel(s.vessel).draft <= 1.5 and s.channel.banks == "sloped"
+    pts = s.channel.centreline
+    legs = [math.atan2(b[1] - a[1], b[0] - a[0]) for a, b in zip(pts, pts[1:], strict=False)]
+    turns = [b - a for a, b in zip(legs, legs[1:], strict=False)]
+    assert len(turns) == 2 and turns[0] * turns[1] < 0.0 and all(math.radians(25) < abs(t) < math.radians(35)
+                                                                   for t in turns)
+    concept = pianc_width(s).width_m
+    assert 0.9 * concept <= s.channel.leg_widths()[0] <= 1.1 * concept
+
+
 def test_runs_are_split_by_weight_and_a_run_s_condition_does_not_depend_on_the_total():
     s = _study()
     split = conditions_of_runs(s, 400)

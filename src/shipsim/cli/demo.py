@@ -2,8 +2,9 @@
 
 The monograph's eleven path-following cases side by side with its reported figures (``shipsim cases``), then
 the tanker_l186 standard manoeuvres in calm deep water at its service speed, with the IMO MSC.137(76) limits
-and the verdict of each criterion, then a short channel study (the built-in ``demo_channel``, 50 runs) with the
-PIANC concept width beside the simulated 95 % / 99 % widths, and where its report is.
+and the verdict of each criterion, then a short channel study (the built-in ``demo_channel``, 50 runs) sailed by
+the robust pilot, with the PIANC concept width beside the simulated 95 % / 99 % widths and where its report is,
+and the same runs sailed by the monograph's autopilot beside it.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from rich.table import Table
 DEMO_STUDY_RUNS = 50
 """Runs of the demo's channel study."""
 DEMO_STUDY_DIR = "runs/demo/demo_channel"
-"""Where the demo writes its study (made anew each time)."""
+"""Where the demo writes its study (made anew each time); the monograph profile's beside it, ``..._monograph``."""
 
 
 def register(app: typer.Typer) -> None:
@@ -53,15 +54,45 @@ def register(app: typer.Typer) -> None:
 
 
 def _demo_study() -> None:
-    """The built-in channel study, :data:`DEMO_STUDY_RUNS` runs, into :data:`DEMO_STUDY_DIR` (made anew)."""
+    """The built-in channel study, :data:`DEMO_STUDY_RUNS` runs, sailed by the robust pilot into
+    :data:`DEMO_STUDY_DIR` and by the monograph's autopilot beside it (both made anew), and the two side by side."""
     import shutil
     from pathlib import Path
 
+    from shipsim.cli.run import _out_console
     from shipsim.cli.study import print_summary
     from shipsim.studies import load_study
     from shipsim.studies.execute import run_study
 
-    folder = Path(DEMO_STUDY_DIR)
-    shutil.rmtree(folder, ignore_errors=True)
-    summary = run_study(load_study("demo_channel"), runs=DEMO_STUDY_RUNS, out=folder, progress=True)
-    print_summary(summary.to_json())
+    study = load_study("demo_channel")
+    docs = {}
+    for profile, folder in (("robust", Path(DEMO_STUDY_DIR)), ("monograph", Path(DEMO_STUDY_DIR + "_monograph"))):
+        shutil.rmtree(folder, ignore_errors=True)
+        typer.echo(f"demo_channel, {DEMO_STUDY_RUNS} runs, autopilot {profile}:")
+        summary = run_study(study.model_copy(update={"autopilot": profile}), runs=DEMO_STUDY_RUNS, out=folder,
+                            progress=True)
+        docs[profile] = summary.to_json()
+        if profile == "robust":
+            print_summary(docs[profile])
+    t = Table(title=f"demo_channel, {DEMO_STUDY_RUNS} runs each: the robust pilot beside the monograph's autopilot")
+    t.add_column("figure")
+    for profile in docs:
+        t.add_column(profile, justify="right")
+
+    def pct(doc: dict, key: str) -> str:
+        v = doc.get(key)
+        return "-" if v is None else f"{100 * v:.1f} %"
+
+    def metres(doc: dict, key: str) -> str:
+        v = doc.get(key)
+        return "-" if v is None else f"{v:.0f} m"
+
+    rows = [("bank contact probability", lambda d: pct(d, "bank_contact_probability")),
+            ("simulated width, 95 % envelope (widest bin)", lambda d: metres(d, "max_width_p95_m")),
+            ("simulated width, 99 % envelope (widest bin)", lambda d: metres(d, "max_width_p99_m")),
+            ("PIANC 2014 concept width", lambda d: metres(d, "pianc_width_m")),
+            ("runs with a limit cycle", lambda d: str(d.get("limit_cycle_runs", "-"))),
+            ("runs over 115 % of the set speed", lambda d: str(d.get("overspeed_runs", "-")))]
+    for name, f in rows:
+        t.add_row(name, *(f(d) for d in docs.values()))
+    _out_console().print(t)

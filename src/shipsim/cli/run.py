@@ -88,7 +88,8 @@ def register(app: typer.Typer) -> None:
 
     @app.command("cases")
     def cases_cmd(
-        runs: Annotated[int, typer.Option("--runs", min=1, max=100, help="runs per case")] = 3,
+        runs: Annotated[int | None, typer.Option("--runs", min=1, max=100, help=(
+            "runs per case (default 3; --suite generated: 1, each scenario is one draw)"))] = None,
         as_json: Annotated[bool, typer.Option("--json", help="print only the JSON object")] = False,
         out: Annotated[Path | None, typer.Option("--out", help="write each case's results under this folder")] = None,
         autopilot: Annotated[str | None, typer.Option(
@@ -102,6 +103,8 @@ def register(app: typer.Typer) -> None:
                                                                 "(tune on 0-999, report from 10000)")] = 10000,
     ) -> None:
         """Run the monograph's eleven cases (or a suite); our figures beside the monograph's."""
+        if runs is None:
+            runs = 1 if suite == "generated" else 3
         try:
             rows = run_cases(runs=runs, progress=not as_json, out=out, autopilot=autopilot, suite=suite,
                              count=count, seed=seed)

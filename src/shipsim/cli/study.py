@@ -1,8 +1,8 @@
 """``shipsim study FILE``: a fast-time channel study, from a study file to ``report.html``.
 
-FILE is a study TOML file or a built-in study (``demo_channel``).  The study is validated before any run starts
-(an unknown key, a bad centreline, width or depth, weights, a range with low > high are one ``error:`` line);
-the runs go to a local process pool (``--workers``) or a Dask cluster (``--dask local`` or ``--dask
+FILE is a study TOML file or a built-in study (``demo_channel``, ``shallow_sbend``).  The study is validated before
+any run starts (an unknown key, a bad centreline, width or depth, weights, a range with low > high are one
+``error:`` line); the runs go to a local process pool (``--workers``) or a Dask cluster (``--dask local`` or ``--dask
 tcp://host:8786``); each finished run is stored in the study folder at once, so ``--resume`` continues a study
 that was stopped or killed.
 """
@@ -27,7 +27,8 @@ def register(app: typer.Typer) -> None:
 
     @app.command("study")
     def study_cmd(
-        file: Annotated[str, typer.Argument(help="study TOML file or built-in study name (demo_channel)")],
+        file: Annotated[str, typer.Argument(
+            help="study TOML file or built-in study name (demo_channel, shallow_sbend)")],
         runs: Annotated[int | None, typer.Option("--runs", min=1, max=100_000,
                                                  help="number of runs (default: the study's)")] = None,
         workers: Annotated[int | None, typer.Option("--workers", min=1, max=1024,

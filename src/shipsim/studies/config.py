@@ -233,7 +233,7 @@ def study_from_dict(data: dict[str, Any], source: str = "<dict>") -> Study:
 
 
 def load_study(name_or_path: str | os.PathLike[str]) -> Study:
-    """A built-in study by name (``demo_channel``) or a study TOML file by path."""
+    """A built-in study by name (``demo_channel``, ``shallow_sbend``) or a study TOML file by path."""
     path = resources.resolve("studies", name_or_path)
     return study_from_dict(resources.read_toml(Path(path), "study"), str(path))
 

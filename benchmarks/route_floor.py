@@ -17,7 +17,11 @@ A ship cannot follow a turn tighter than R_min for long, so the "tightest" figur
 route would score. It is not a bound: a track that leaves the route on purpose could score lower. Each track runs
 to the final waypoint itself (a run ends inside R_w_final of it; the difference is a few samples).
 
+The ship's turning is identified where the scenario sails (:func:`shipsim.run.pilot_model`: its depth and set
+speed), and the robust route is planned in the scenario's current, as the robust profile plans it.
+
     .venv/bin/python benchmarks/route_floor.py [SCENARIO ...]     (default: case10)
+    .venv/bin/python benchmarks/route_floor.py --generated 200 --first 10000   # generated scenarios, over B/2
 """
 
 from __future__ import annotations
@@ -30,10 +34,10 @@ from typing import TypedDict
 
 import numpy as np
 
-from shipsim.gnc import path as gp
-from shipsim.identification import identify_manoeuvring
+from shipsim.gnc.robust import path as gp
 from shipsim.metrics import centreline_points, track_metrics
-from shipsim.scenario import load_scenario
+from shipsim.run import pilot_model
+from shipsim.scenario import Scenario, load_scenario
 from shipsim.vessel import load_vessel
 
 
@@ -86,13 +90,15 @@ class Floors(TypedDict):
     """track name -> {"cte_mean": m, "cte_path_mean": m}"""
 
 
-def floors(name: str) -> Floors:
-    """The three tracks' scores for one scenario (name or file)."""
-    sc = load_scenario(name)
+def floors(name: str | Scenario) -> Floors:
+    """The three tracks' scores for one scenario (name, file or :class:`Scenario`)."""
+    sc = name if isinstance(name, Scenario) else load_scenario(name)
     vessel = load_vessel(sc.vessel)
-    model = identify_manoeuvring(vessel)
+    model = pilot_model(sc, vessel)
     wp = np.asarray(sc.waypoint_array(), dtype=np.float64)
-    shipped = gp.PathParams().kernel_params(wp, model).segments
+    cur = sc.environment_config().current
+    shipped = gp.PathParams().kernel_params(
+        wp, model, (cur.speed * math.cos(cur.direction), cur.speed * math.sin(cur.direction))).segments
     rows = {"polyline": score(polyline_segments(wp), wp, sc.R_w, vessel.L_pp),
             "tightest": score(gp.smooth_route(wp, model.R_min, model.R_min), wp, sc.R_w, vessel.L_pp),
             "robust route": score(shipped, wp, sc.R_w, vessel.L_pp)}
@@ -101,10 +107,26 @@ def floors(name: str) -> Floors:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("scenarios", nargs="*", default=["case10"], help="scenario names or files (default: case10)")
+    ap.add_argument("scenarios", nargs="*", default=[], help="scenario names or files (default: case10)")
+    ap.add_argument("--generated", type=int, default=0, help="score this many generated scenarios instead")
+    ap.add_argument("--first", type=int, default=10000, help="the first generated scenario's seed")
     args = ap.parse_args()
     warnings.simplefilter("ignore")  # route warnings: the turns this script is about
-    out = [floors(n) for n in args.scenarios]
+    if args.generated:
+        from shipsim.generated import generated_suite
+
+        half = {n: 0.5 * load_vessel(n).beam for n in ("tanker_l186", "kvlcc2")}
+        ratios = {"tightest": [], "robust route": []}
+        for sc in generated_suite(args.generated, args.first):
+            f = floors(sc)
+            for k in ratios:
+                ratios[k].append(f["tracks"][k]["cte_path_mean"] / half[sc.vessel])
+        for k, v in ratios.items():
+            a = np.asarray(v)
+            print(f"{k:13s} cte_path mean over B/2: median {np.median(a):.2f}, 90 % {np.quantile(a, 0.9):.2f}, "
+                  f"max {a.max():.2f}; above 0.5: {int((a > 0.5).sum())}, above 1: {int((a > 1.0).sum())} of {a.size}")
+        return
+    out = [floors(n) for n in args.scenarios or ["case10"]]
     for r in out:
         print(f"{r['scenario']}: R_w {r['R_w_m']:.0f} m, the ship's tightest steady turn R_min {r['R_min_m']:.0f} m")
         for track, m in r["tracks"].items():

@@ -12,7 +12,12 @@ simulated steps per second over the single-run closed loop's (what storage, stat
 beside the simulation; ``overhead_ratio_2_workers`` is the same per worker of the 2-worker study), and
 ``baseline_steps_per_s``.  Goals (issue 10): parallel_efficiency >= 0.85, overhead_ratio >= 0.8.
 
-    .venv/bin/python benchmarks/study.py [--runs N] [--study NAME_OR_TOML] [--reference-runs M]
+``identification_s``: the robust pilot's ship models of the study (one per condition's vessel, depth and set
+speed, :func:`shipsim.run.pilot_model`), identified from a cold cache in this process, as each worker does once;
+``identification_fraction``: that over the 1-worker study's wall time (goal, issue 19: < 0.05).  ``--autopilot``
+sails the study with another profile than its file's.
+
+    .venv/bin/python benchmarks/study.py [--runs N] [--study NAME_OR_TOML] [--reference-runs M] [--autopilot robust]
 """
 
 from __future__ import annotations
@@ -24,7 +29,8 @@ import time
 from pathlib import Path
 
 from baseline import scalar_baseline
-from shipsim.run import LiveRun
+from shipsim import identification
+from shipsim.run import LiveRun, pilot_model
 from shipsim.studies import load_study
 from shipsim.studies.execute import run_study
 from shipsim.studies.plan import run_scenario
@@ -45,6 +51,18 @@ def single_run_rate(study, runs: int) -> float:
     return steps / wall
 
 
+def identification_time(study, runs: int) -> tuple[float, int]:
+    """(s, models): the robust pilot's ship models of the study's first ``runs`` scenarios, from a cold cache."""
+    scenarios = [run_scenario(study, i)[0] for i in range(runs)]
+    keys = {(sc.vessel, sc.environment_config().water_depth, max(w.speed for w in sc.waypoints)): sc
+            for sc in scenarios}
+    identification._identify.cache_clear()
+    t0 = time.perf_counter()
+    for sc in keys.values():
+        pilot_model(sc)
+    return time.perf_counter() - t0, len(keys)
+
+
 def timed_study(study, runs: int, workers: int, folder: Path, timeseries: bool = True) -> tuple[float, int, int]:
     """(wall s, simulated steps, completed runs) of the whole study on ``workers`` processes."""
     t0 = time.perf_counter()
@@ -61,8 +79,12 @@ def main() -> None:
     ap.add_argument("--reference-runs", type=int, default=20, help="scenarios of the single-run reference")
     ap.add_argument("--no-timeseries", action="store_true", help="store no run's whole time series (as "
                     "shipsim study --no-timeseries)")
+    ap.add_argument("--autopilot", choices=["monograph", "robust"], default=None,
+                    help="sail the study with this profile (default: the study file's)")
     args = ap.parse_args()
     study = load_study(args.study)
+    if args.autopilot:
+        study = study.model_copy(update={"autopilot": args.autopilot})
     baseline = scalar_baseline()
     single = single_run_rate(study, min(args.reference_runs, args.runs))
     print(f"single-run closed loop: {single:,.0f} steps/s (setup and result included)")
@@ -75,6 +97,9 @@ def main() -> None:
         t2, steps2, done2 = timed_study(study, args.runs, 2, Path(tmp) / "w2", not args.no_timeseries)
         print(f"2 workers: {done2} runs, {steps2:,} steps in {t2:.2f} s = {steps2 / t2 / 2:,.0f} steps/s per worker")
     assert steps1 == steps2, "the same study gave other runs on 2 workers"
+    ident_s, models = identification_time(study, args.runs)
+    print(f"identification: {models} ship models in {ident_s:.3f} s from a cold cache = {ident_s / t1:.4f} of the "
+          "1-worker study")
     print(json.dumps({
         "benchmark": "study", "study": study.name, "runs": args.runs, "timeseries": not args.no_timeseries,
         "wall_s": round(t2, 3),
@@ -83,6 +108,8 @@ def main() -> None:
         "overhead_ratio_2_workers": round(steps2 / t2 / 2 / single, 3),
         "wall_1_worker_s": round(t1, 3), "steps": steps2, "single_run_steps_per_s": round(single),
         "baseline_steps_per_s": round(baseline), "ratio_to_baseline": round(steps1 / t1 / baseline, 4),
+        "autopilot": study.autopilot, "identification_s": round(ident_s, 4), "identification_models": models,
+        "identification_fraction": round(ident_s / t1, 5),
     }))
 
 

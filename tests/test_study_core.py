@@ -4,6 +4,7 @@ an independent library (shapely's projection onto the centreline), the reference
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -63,8 +64,8 @@ def test_the_built_in_shallow_study_is_what_it_says():
     s = load_study("shallow_sbend")
     assert s.channel.depth / load_vessel(s.vessel).draft <= 1.5 and s.channel.banks == "sloped"
     pts = s.channel.centreline
-    legs = [math.atan2(b[1] - a[1], b[0] - a[0]) for a, b in zip(pts, pts[1:], strict=False)]
-    turns = [b - a for a, b in zip(legs, legs[1:], strict=False)]
+    legs = [math.atan2(b[1] - a[1], b[0] - a[0]) for a, b in itertools.pairwise(pts)]
+    turns = [b - a for a, b in itertools.pairwise(legs)]
     assert len(turns) == 2 and turns[0] * turns[1] < 0.0 and all(math.radians(25) < abs(t) < math.radians(35)
                                                                    for t in turns)
     concept = pianc_width(s).width_m

@@ -13,13 +13,16 @@ import json
 import math
 import sys
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.table import Table
 
 from shipsim.cli.output import fail, warn_once
 from shipsim.errors import ShipsimError
+
+if TYPE_CHECKING:
+    from shipsim.studies.config import Study
 
 
 def register(app: typer.Typer) -> None:
@@ -44,6 +47,8 @@ def register(app: typer.Typer) -> None:
         only: Annotated[int | None, typer.Option("--only", min=0, help="compute run I alone (0-based) and print "
                                                                       "its summary")] = None,
         as_json: Annotated[bool, typer.Option("--json", help="print only the JSON summary object")] = False,
+        autopilot: Annotated[str | None, typer.Option(
+            "--autopilot", help="autopilot profile: monograph or robust (default: the study file's)")] = None,
         no_timeseries: Annotated[bool, typer.Option(
             "--no-timeseries", help="store no run's whole time series (about 5 MB a run; the statistics, the "
                                     "tracks and the report do not need them)")] = False,
@@ -54,6 +59,8 @@ def register(app: typer.Typer) -> None:
 
         try:
             study = load_study(file)
+            if autopilot is not None:
+                study = with_autopilot(study, autopilot)
             if only is not None:
                 outcome = run_one(study, only, runs=runs)
                 summary_one = {**outcome.summary(), "warnings": list(outcome.warnings)}
@@ -74,6 +81,14 @@ def register(app: typer.Typer) -> None:
             sys.stdout.write(json.dumps(doc) + "\n")
             return
         print_summary(doc)
+
+
+def with_autopilot(study: Study, autopilot: str) -> Study:
+    """``study`` sailed by the autopilot profile ``autopilot`` (validated: a bad name is a ConfigError naming
+    the allowed ones)."""
+    from shipsim.studies.config import study_from_dict
+
+    return study_from_dict({**study.model_dump(), "autopilot": autopilot}, f"--autopilot {autopilot}")
 
 
 def _fmt(v: Any, nd: int = 0, unit: str = "") -> str:

@@ -587,3 +587,42 @@ def test_the_kick_raises_the_speed_order_while_the_heading_is_far_off() -> None:
     assert g.step(2000.0, 0.0, math.radians(300.0), 5.0, 0.0).u_d == pytest.approx(kick)
     g2, _, _ = _straight_east(kick_angle=math.radians(30.0), kick_speed_ratio=10.0)  # capped at full ahead
     assert g2.step(2000.0, 0.0, math.radians(45.0), 5.0, 0.0).u_d == pytest.approx(m.n_max / m.rev_per_speed)
+
+
+def test_current_turn_growth_is_the_widest_over_ground_curvature_of_a_steady_turn_in_a_current() -> None:
+    """Independent check: integrate the track over ground of a ship turning at a steady rate r = U / R through the
+    water in a uniform current (x' = U cos psi + c_x, y' = U sin psi + c_y, psi' = r), take its radius of
+    curvature from finite differences of the positions, and compare the widest over a 90 deg turn with the
+    formula's (exact; the difference is the finite differences' and the formula's nine headings: 0.5 %)."""
+    from shipsim.gnc.robust.path import current_turn_growth
+
+    U, R, dt = 4.0, 400.0, 0.05
+    for c, toward in ((1.2, 0.0), (1.2, math.pi / 2), (1.2, -2.5), (0.6, 1.0)):
+        cx, cy = c * math.cos(toward), c * math.sin(toward)
+        for chi_in, sweep in ((0.3, math.pi / 2), (2.0, -math.pi / 2)):
+            n = int(abs(sweep) * R / U / dt)
+            psi = chi_in + np.sign(sweep) * (U / R) * dt * np.arange(n + 1)
+            x = np.cumsum(U * np.cos(psi) + cx) * dt
+            y = np.cumsum(U * np.sin(psi) + cy) * dt
+            dx, dy = np.gradient(x, dt), np.gradient(y, dt)
+            ddx, ddy = np.gradient(dx, dt), np.gradient(dy, dt)
+            radius = (dx * dx + dy * dy) ** 1.5 / np.abs(dx * ddy - dy * ddx)
+            widest = float(np.max(radius[5:-5])) / R
+            assert current_turn_growth(chi_in, chi_in + sweep, cx / U, cy / U) == pytest.approx(widest, rel=0.005)
+    assert current_turn_growth(0.0, 1.0, 0.0, 0.0) == 1.0
+
+
+def test_a_turn_planned_in_a_following_current_is_wider_than_in_a_head_current() -> None:
+    """The route's circle of a 60 deg turn: wider where the current follows the ship through the turn, tighter where
+    it stems it, and the design circle without a current."""
+    model = identify_manoeuvring(load_vessel("tanker_l186"))
+    wp = np.array([[0.0, 0.0, 4.0], [3000.0, 0.0, 4.0], [4500.0, 2598.1, 4.0]])
+
+    def radius(current: tuple[float, float]) -> float:
+        seg = PathParams().kernel_params(wp, model, current).segments
+        return float(seg[seg[:, SEG_KIND] == 1.0][0, SEG_R])
+
+    still = radius((0.0, 0.0))
+    assert still == pytest.approx(PathParams().radius_factor * model.R_turn, rel=1e-9)
+    follow, stem = radius((1.0, 0.5)), radius((-1.0, -0.5))
+    assert follow > 1.2 * still and stem < 0.9 * still

@@ -43,6 +43,7 @@ Kernel::
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -186,7 +187,30 @@ def _merge(a: _Vertex, b: _Vertex) -> _Vertex | None:
     return _Vertex(a.p + sol[0] * t1, a.chi_in, b.chi_out, a.wp_in, b.wp, tight=True)
 
 
-def smooth_route(waypoints: np.ndarray, R_design: float, R_feasible: float = 0.0, share: float = 1.0) -> np.ndarray:
+def current_turn_growth(chi_in: float, chi_out: float, cx_u: float, cy_u: float, samples: int = 9) -> float:
+    """How much wider (> 1) or tighter (< 1) a turn from course ``chi_in`` to ``chi_out`` (rad) is over ground than
+    through the water, for a ship turning at a steady rate in a uniform current of ``(cx_u, cy_u)`` (the current's
+    east and north components over the ship's speed through the water U, -): the largest over the turn's headings.
+
+    Through the water the ship sails a circle of radius R at rate r = U / R; over ground its velocity is V = U t + c
+    (t its heading's unit vector) and its acceleration U r n (n the normal), so where it heads along t its track's
+    radius of curvature is |V|^3 / (U r (U + c.t)) = R (1 + 2 a + q)^(3/2) / (1 + a), a = c.t / U, q = |c|^2 / U^2.
+    The widest point of the turn sets the circle the route plans, so the turn can be sailed at the design rudder:
+    wider where the current follows the ship, tighter where it stems it.  Needs |c| < U (a current slower than the
+    ship, as the generated scenarios and any sailable passage have)."""
+    sweep = wrap_pi(chi_out - chi_in)
+    n = max(int(samples), 2)
+    q = cx_u * cx_u + cy_u * cy_u
+    worst = 0.0
+    for k in range(n):
+        t = chi_in + sweep * k / (n - 1)
+        a = cx_u * math.cos(t) + cy_u * math.sin(t)
+        worst = max(worst, (1.0 + 2.0 * a + q) ** 1.5 / max(1.0 + a, 1e-3))
+    return worst
+
+
+def smooth_route(waypoints: np.ndarray, R_design: float | Callable[[float, float], float], R_feasible: float = 0.0,
+                 share: float = 1.0) -> np.ndarray:
     """The segment table (float64[n_seg, SEG_FIELDS]) of a checked waypoint table: straight lines joined by arcs.
 
     Each interior waypoint (a corner) gets a circle tangent to both its legs' lines, of the design radius where the
@@ -194,8 +218,10 @@ def smooth_route(waypoints: np.ndarray, R_design: float, R_feasible: float = 0.0
     turn the ship can sail), the circle gets ``R_feasible`` and consecutive circles are joined by their common
     tangent (Dubins 1957), so the ship is given a route it can sail; two turns the same way too close for that
     become one turn at the corner where their outer legs meet.  The start point and the final waypoint are circles
-    of radius 0.  Should that not give every circle its tangents (circles forced to R_feasible overlapping near the
-    route's ends), the route falls back to the largest circles that fit inside 99.9 % of the legs (``share``)."""
+    of radius 0.  ``R_design`` may be a function of a corner's incoming and outgoing course (rad) instead (the
+    design radius of that turn, as in a current: :func:`current_turn_growth`).  Should that not give every circle
+    its tangents (circles forced to R_feasible overlapping near the route's ends), the route falls back to
+    the largest circles that fit inside 99.9 % of the legs (``share``)."""
     wp = waypoints
     n = wp.shape[0]
     chis = np.arctan2(np.diff(wp[:, 1]), np.diff(wp[:, 0]))
@@ -206,7 +232,8 @@ def smooth_route(waypoints: np.ndarray, R_design: float, R_feasible: float = 0.0
         pts = [start, *[v.p for v in verts], final]
         legs = [float(np.hypot(*(pts[j + 1] - pts[j]))) for j in range(len(pts) - 1)]
         tan_half = [math.tan(abs(v.turn) / 2.0) for v in verts]
-        d_des = [R_design * th for th in tan_half]
+        d_des = [(R_design(v.chi_in, v.chi_out) if callable(R_design) else R_design) * th
+                 for v, th in zip(verts, tan_half, strict=True)]
         radii, fits = [], []
         for j, v in enumerate(verts):
             d = d_des[j]
@@ -370,14 +397,19 @@ class PathParams(StrictModel):
     def kernel_params(self, waypoints: np.ndarray, model: ManoeuvringModel,
                       current: tuple[float, float] = (0.0, 0.0)) -> PathKernelParams:
         """The kernel's record for a checked waypoint table and the ship ``model`` in a known uniform ``current``
-        (east, north components, m/s): the turns' radius over ground is the design radius times (1 + c / U), U the
-        route's lowest set speed (the widest circle over ground of a turn sailed at the design rudder through the
-        water, where the current follows the ship)."""
+        (east, north components, m/s): each turn's radius over ground is the design radius times
+        :func:`current_turn_growth` over the turn's course directions, with U the route's lowest set speed (the
+        speed through the water the speed control holds)."""
         L = model.L
-        c = math.hypot(float(current[0]), float(current[1]))
+        cx, cy = float(current[0]), float(current[1])
+        c = math.hypot(cx, cy)
         u_low = float(np.min(waypoints[1:, 2])) if waypoints.shape[0] > 1 else 0.0
-        grow = 1.0 + (c / u_low if u_low > 0.5 else 0.0)
-        segments = smooth_route(waypoints, self.radius_factor * model.R_turn * grow, self.feasible_factor * model.R_min)
+        R0 = self.radius_factor * model.R_turn
+        R_design: float | Callable[[float, float], float] = R0
+        if c > 0.0 and u_low > 0.5:
+            def R_design(chi_in: float, chi_out: float) -> float:
+                return R0 * current_turn_growth(chi_in, chi_out, cx / u_low, cy / u_low)
+        segments = smooth_route(waypoints, R_design, self.feasible_factor * model.R_min)
         return PathKernelParams(
             segments, waypoints, L, self.lookahead_L, self.lookahead_s, self.lookahead_min_L * L,
             self.lookahead_max_L * L, self.kappa, self.max_intercept, self.integral_band_B * model.beam,
@@ -580,5 +612,14 @@ class PathGuidance:
         return bool(self.state_array["finished"][0])
 
 
-__all__ = ["PATH_STATE_DTYPE", "PathGuidance", "PathKernelParams", "PathParams", "TurnCheck", "path_step",
-           "route_feasibility", "smooth_route"]
+__all__ = [
+    "PATH_STATE_DTYPE",
+    "PathGuidance",
+    "PathKernelParams",
+    "PathParams",
+    "TurnCheck",
+    "current_turn_growth",
+    "path_step",
+    "route_feasibility",
+    "smooth_route",
+]

@@ -82,18 +82,18 @@ class HeadingKernelParams(NamedTuple):
 class HeadingParams(StrictModel):
     """Heading controller settings, non-dimensional so they serve every ship (see the module docstring)."""
 
-    omega_n_prime: float = Field(default=2.86, gt=0.0, le=10.0, description="closed-loop bandwidth omega_n L / U, -")
+    omega_n_prime: float = Field(default=2.2, gt=0.0, le=10.0, description="closed-loop bandwidth omega_n L / U, -")
     zeta: float = Field(default=0.92, gt=0.0, le=3.0, description="closed-loop damping, -")
     omega_ref_factor: float = Field(default=1.33, gt=0.0, le=5.0, description="reference model omega_r / omega_n, -")
     zeta_ref: float = Field(default=1.0, gt=0.0, le=3.0, description="reference model damping, -")
-    ki_factor: float = Field(default=0.01, ge=0.0, le=1.0, description="K_i / (omega_n K_p), -")
+    ki_factor: float = Field(default=0.3, ge=0.0, le=1.0, description="K_i / (omega_n K_p), -")
     max_lag: float = Field(default=math.radians(22.3), gt=0.0, le=math.pi,
                            description="largest reference lead over the ship's heading, rad")
     rate_fraction: float = Field(default=0.9, gt=0.0, le=1.0,
                                  description="reference rate-of-turn limit / the ship's tightest turn's U / R_min, -")
     accel_factor: float = Field(default=27.0, gt=0.0, le=100.0,
                                 description="reference yaw acceleration limit / (r_max / T), -")
-    integral_band: float = Field(default=math.radians(5.0), gt=0.0, le=math.pi,
+    integral_band: float = Field(default=math.radians(3.0), gt=0.0, le=math.pi,
                                  description="the integral runs while the heading and reference errors are below, rad")
     rate_filter_s: float = Field(default=6.2, ge=0.0, le=60.0,
                                  description="time constant of the derivative term's yaw-rate low-pass, s")

@@ -249,10 +249,10 @@ def test_closed_loop_heading_step_settles_within_one_degree(vessel: str) -> None
         err[k] = math.degrees(wrap_pi(s.theta - target))
         sim.step(hc.step(s.theta, s.r, target, s.u), n)
     t = np.arange(steps) * 0.1
-    # Measured: overshoot 0.76 deg (tanker) and 0.34 deg (KVLCC2); within 1 deg for good from 49 s and 99 s.
-    # Asserted: overshoot at most 1.5 deg (15 % of the step) and within 1 deg from 300 s on (about 5 T' L / U for
-    # the tanker, 4 for KVLCC2), and within 0.2 deg at 500 s (the integral, gated to errors below 5 deg, is still
-    # removing KVLCC2's last 0.12 deg then; no steady offset in calm water).
+    # Measured (omega_n' 2.2, ki_factor 0.3): overshoot 0.93 deg (tanker) and 0.99 deg (KVLCC2); within 1 deg for
+    # good from 64 s and 106 s.  Asserted: overshoot at most 1.5 deg (15 % of the step) and within 1 deg from 300 s
+    # on (about 5 T' L / U for the tanker, 4 for KVLCC2), and within 0.2 deg at 500 s (the integral, gated to
+    # errors below 3 deg, is still removing KVLCC2's last 0.11 deg then; no steady offset in calm water).
     assert err.max() < 1.5
     assert np.abs(err[t >= 300.0]).max() < 1.0
     assert abs(err[-1]) < 0.2

@@ -289,3 +289,59 @@ def test_a_study_sails_the_autopilot_profile_it_names():
     assert run_scenario(_study(), 0)[0].autopilot.profile == "monograph"
     with pytest.raises(ConfigError, match="autopilot"):
         _study(autopilot="fancy")
+
+
+BYPASS = [[0.0, 0.0], [2000.0, 0.0], [3800.0, 1000.0], [5400.0, 1000.0], [7200.0, 0.0], [9000.0, 0.0]]
+U_TURN = [[0.0, 0.0], [2000.0, 0.0], [2000.0, 150.0], [0.0, 150.0]]
+
+
+def test_a_bypass_back_onto_an_earlier_leg_s_line_can_have_banks() -> None:
+    """The S-bend / bypass of issue 20: GEOS gives its starboard bank line as two parts touching end to end (the
+    first and last legs' offsets are collinear); merged, it is one simple line, and the channel is valid."""
+    from shipsim.environment.config import Banks, bank_geometry_problem
+
+    edge = shapely.offset_curve(shapely.LineString(BYPASS), -100.0, join_style="mitre")
+    assert edge.geom_type == "MultiLineString"  # the shape that was falsely refused
+    assert shapely.line_merge(edge).geom_type == "LineString" and shapely.line_merge(edge).is_simple
+    assert bank_geometry_problem(BYPASS, 200.0) is None
+    assert Banks(centreline=BYPASS, width=200.0, bank="sloped", slope=3.0).width == 200.0
+    s = _study(channel={"centreline": BYPASS, "width": 200.0, "depth": 15.0, "speed": 3.5, "banks": "vertical"})
+    assert s.channel.legs == 5
+
+
+@pytest.mark.parametrize(("pts", "width", "why"), [
+    (U_TURN, 200.0, "crosses itself"),  # legs 150 m apart in a 200 m channel
+    ([[0.0, 0.0], [3000.0, 0.0], [3000.0, -500.0], [1500.0, -500.0], [1500.0, -50.0]], 200.0, "is cut between"),
+    ([[0.0, 0.0], [2000.0, 0.0], [2000.0, 1000.0], [1000.0, -500.0]], 200.0, "centreline: the line crosses itself"),
+])
+def test_a_channel_that_cannot_have_banks_is_refused_when_the_study_is_loaded(pts, width, why) -> None:
+    with pytest.raises(ConfigError, match=r"channel\.centreline with channel\.width") as exc:
+        _study(channel={"centreline": pts, "width": width, "depth": 15.0, "speed": 3.5, "banks": "vertical"})
+    assert why in str(exc.value)
+    # the same channel without banks is open water of that depth: nothing to refuse
+    _study(channel={"centreline": pts, "width": width, "depth": 15.0, "speed": 3.5})
+
+
+def test_a_study_whose_banks_cannot_be_exits_2_before_any_run(tmp_path) -> None:
+    from typer.testing import CliRunner
+
+    from shipsim.cli import app
+
+    f = tmp_path / "uturn.toml"
+    f.write_text('name = "uturn"\nruns = 4\n[channel]\ncentreline = [[0.0, 0.0], [2000.0, 0.0], [2000.0, 150.0], '
+                 '[0.0, 150.0]]\nwidth = 200.0\ndepth = 15.0\nspeed = 3.5\nbanks = "vertical"\n'
+                 '[[conditions]]\nname = "calm"\nweight = 1.0\n')
+    out = tmp_path / "out"
+    res = CliRunner().invoke(app, ["study", str(f), "--out", str(out)])
+    assert res.exit_code == 2 and "channel.width" in res.output and "channel.centreline" in res.output
+    assert not out.exists()
+
+
+def test_a_bad_environment_table_names_its_own_field_not_the_name_branch() -> None:
+    from shipsim.scenario import scenario_from_dict
+
+    bad = {"waypoints": [{"x": 1000.0, "y": 0.0, "speed": 3.0}],
+           "environment": {"water_depth": 15.0, "banks": {"centreline": U_TURN, "width": 200.0}}}
+    with pytest.raises(ConfigError) as exc:
+        scenario_from_dict(bad, "bad")
+    assert "environment.banks" in str(exc.value) and "environment.str" not in str(exc.value)

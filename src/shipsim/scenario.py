@@ -118,6 +118,13 @@ class Scenario(StrictModel):
         "to the route after settling below a quarter of it)")
     reported: ReportedResults | None = None
 
+    @field_validator("environment", mode="before")
+    @classmethod
+    def _environment_table(cls, value: object) -> object:
+        """A table is an environment: validate it as one, so its errors name its own fields (not also the name
+        branch of the union: 'environment.str: Input should be a valid string')."""
+        return Environment.model_validate(value) if isinstance(value, dict) else value
+
     @field_validator("waypoints")
     @classmethod
     def _legs_have_length(cls, wps: list[Waypoint]) -> list[Waypoint]:

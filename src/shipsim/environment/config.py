@@ -13,6 +13,7 @@ import math
 import os
 from typing import Annotated, Literal
 
+import numpy as np
 from pydantic import Field, field_validator, model_validator
 
 from shipsim.conventions import G, from_deg_to_toward_rad, toward_deg_to_rad
@@ -87,6 +88,44 @@ class Waves(_Directional):
 Point = Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=2, max_length=2)]
 
 
+def bank_geometry_problem(centreline: list[list[float]], width: float) -> str | None:
+    """Why a channel of ``width`` (m) along ``centreline`` (vertices [x, y], m) cannot have banks, or None.
+
+    Each bank line is the centreline offset by half the width (mitred joins).  GEOS may return it as several parts
+    that touch end to end (two of its pieces collinear, as where a bypass returns to the line of an earlier leg);
+    they are merged first.  The channel is refused when the centreline crosses itself, when a merged bank line is
+    still in parts (GEOS cuts out what comes within half the width of the centreline: another stretch of the
+    channel overlaps it) or is not one simple line (a bend too sharp for the width), or when a point of a bank line
+    lies nearer the centreline than half the width (two stretches overlapping, a check that does not rely on how
+    GEOS trims)."""
+    import shapely
+
+    line = shapely.LineString(centreline)
+    if not line.is_simple:
+        return "centreline: the line crosses itself"
+    half = 0.5 * float(width)
+    for side, sign in (("port", 1.0), ("starboard", -1.0)):
+        edge = shapely.offset_curve(line, sign * half, join_style="mitre")
+        if edge.geom_type == "MultiLineString":
+            edge = shapely.line_merge(edge)
+        if edge.geom_type == "MultiLineString":  # a gap: GEOS cut what came within width/2 of the centreline
+            a, b = shapely.get_coordinates(edge.geoms[0])[-1], shapely.get_coordinates(edge.geoms[1])[0]
+            return (f"the {side} bank line (centreline offset by width/2 = {half:g} m) is cut between ({a[0]:.0f}, "
+                    f"{a[1]:.0f}) and ({b[0]:.0f}, {b[1]:.0f}): another stretch of the channel comes within width/2 "
+                    "of it there (the channel overlaps itself, or a bend is too sharp for this width)")
+        if edge.is_empty or edge.geom_type != "LineString" or not edge.is_simple:
+            return (f"the {side} bank line (centreline offset by width/2 = {half:g} m) crosses itself: a bend is too "
+                    "sharp for this width")
+        pts = shapely.get_coordinates(shapely.segmentize(edge, max(half / 10.0, 1.0)))
+        dist = shapely.distance(shapely.points(pts), line)
+        k = int(np.argmin(dist))
+        if dist[k] < half * (1.0 - 1e-6) - 1e-6:
+            return (f"the {side} bank line comes within {dist[k]:.1f} m of the centreline at ({pts[k, 0]:.0f}, "
+                    f"{pts[k, 1]:.0f}), less than width/2 = {half:g} m: two stretches of the channel overlap there "
+                    "(legs closer together than the width)")
+    return None
+
+
 class Banks(StrictModel):
     """A straight-sided channel: its centreline (earth frame, m), its bottom width and its bank type.
 
@@ -113,18 +152,12 @@ class Banks(StrictModel):
 
     @model_validator(mode="after")
     def _geometry(self) -> Banks:
-        import shapely
 
         if (self.bank == "sloped") != (self.slope is not None):
             raise ValueError("give slope (1:slope) exactly when bank = 'sloped'")
-        line = shapely.LineString(self.centreline)
-        if not line.is_simple:
-            raise ValueError("centreline: the line crosses itself")
-        for side, sign in (("port", 1.0), ("starboard", -1.0)):
-            edge = shapely.offset_curve(line, sign * 0.5 * self.width, join_style="mitre")
-            if edge.is_empty or not edge.is_simple or edge.geom_type != "LineString":
-                raise ValueError(f"the {side} bank line (centreline offset by width/2 = {0.5 * self.width} m) "
-                                 "crosses itself: a bend is too sharp for this width")
+        problem = bank_geometry_problem(self.centreline, self.width)
+        if problem:
+            raise ValueError(problem)
         return self
 
     def surface_width(self, depth: float) -> float:

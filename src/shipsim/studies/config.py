@@ -144,6 +144,13 @@ class Channel(StrictModel):
             raise ValueError("banks: modelled banks need one width for the whole channel (width, not widths)")
         if (self.banks == "sloped") != (self.bank_slope is not None):
             raise ValueError("give bank_slope exactly when banks = 'sloped'")
+        if self.banks is not None:  # the banks each run will build, checked once before any run
+            from shipsim.environment.config import bank_geometry_problem
+
+            problem = bank_geometry_problem(self.centreline, float(self.width or 0.0))
+            if problem:
+                raise ValueError(f"channel.centreline with channel.width = {self.width:g} m cannot have banks: "
+                                 f"{problem}")
         return self
 
     def environment_banks(self) -> dict[str, Any] | None:

@@ -144,3 +144,20 @@ speed = 4.0
     for w in kijima:
         assert res.stderr.count(f"warning: {w}\n") == 1
     assert "ConfinedWaterWarning" not in res.stderr and ".py:" not in res.stderr
+
+
+def test_run_json_and_table_give_the_under_keel_clearance_in_finite_depth(tmp_path: Path) -> None:
+    """ukc_min_m: null in deep water, the run's smallest UKC in finite depth, below the static clearance (the squat
+    takes some of it) and above zero; the table shows the column only in finite depth."""
+    f = tmp_path / "shallow.toml"
+    f.write_text('name = "shallow"\nvessel = "tanker_l186"\nenvironment = { water_depth = 12.0 }\nseed = 1\n'
+                 'time_limit_s = 300.0\n[initial]\nu = 3.5\npropeller = 0.6\n'
+                 '[[waypoints]]\nx = 1500.0\ny = 0.0\nspeed = 3.5\n')
+    deep = json.loads(runner.invoke(app, ["run", "case03", "--json"]).stdout)["runs"][0]
+    assert deep["ukc_min_m"] is None
+    res = runner.invoke(app, ["run", str(f), "--json"])
+    assert res.exit_code == 0, res.output
+    ukc = json.loads(res.stdout)["runs"][0]["ukc_min_m"]
+    assert 0.0 < ukc < 12.0 - 8.5  # static clearance: depth 12 m less the tanker's 8.5 m draught
+    table = runner.invoke(app, ["run", str(f)]).stdout
+    assert "UKC min" in table and "UKC min" not in runner.invoke(app, ["run", "case03"]).stdout

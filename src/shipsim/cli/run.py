@@ -54,8 +54,7 @@ def register(app: typer.Typer) -> None:
             "--autopilot", help="autopilot profile: monograph or robust (default: the scenario's)")] = None,
     ) -> None:
         """Run SCENARIO in-process (fast-time) and print the monograph's metrics table."""
-        from shipsim.campaign import run_many
-        from shipsim.run import route_warnings
+        from shipsim.run import route_warnings, run_many
         from shipsim.scenario import load_scenario, with_autopilot
 
         try:
@@ -140,7 +139,7 @@ def _check_bag_options(bag: Path | None, runs: int, storage: str, distro: str,
 
 
 def _summary(results: list[Any]) -> dict[str, Any]:
-    from shipsim.campaign import campaign_success
+    from shipsim.results import campaign_success
 
     runs = [r.to_json_dict() for r in results]
     return {"runs": runs, "success": campaign_success(results)}
@@ -161,13 +160,15 @@ def _write_out(results: list[Any], summary: dict[str, Any], out: Path) -> None:
 
 def _print_runs_table(name: str, results: list[Any], summary: dict[str, Any]) -> None:
     table = Table(title=f"{name}: path following ({len(results)} run(s))")
+    docs = [r.to_json_dict() for r in results]
+    shallow = any(d.get("ukc_min_m") is not None for d in docs)  # finite depth: the under-keel clearance too
     for col in ("run", "seed", "cte mean [m]", "cte max [m]", "we mean [m]", "we max [m]", "final wp", "time [s]",
-                "status"):
+                *(("UKC min [m]",) if shallow else ()), "status"):
         table.add_column(col, justify="right")
-    for i, r in enumerate(results, start=1):
-        d = r.to_json_dict()
+    for i, d in enumerate(docs, start=1):
         table.add_row(str(i), str(d["seed"]), _fmt(d["cte_mean"]), _fmt(d["cte_max"]), _fmt(d["we_mean"]),
-                      _fmt(d["we_max"]), _fmt(d["reached_final"]), _fmt(d["finish_time_s"]), d["status"])
+                      _fmt(d["we_max"]), _fmt(d["reached_final"]), _fmt(d["finish_time_s"]),
+                      *((_fmt(d.get("ukc_min_m")),) if shallow else ()), d["status"])
     _out_console().print(table)
     typer.echo(f"success (final waypoint reached and mean cte < beam/2): {_fmt(summary['success'])}")
 
@@ -177,7 +178,8 @@ def run_cases(runs: int = 3, progress: bool = True, out: Path | None = None, aut
     """Run every built-in case (or every scenario of ``suite``) ``runs`` times with the autopilot profile
     ``autopilot`` (default: each file's); one row per case with ours beside the monograph's.  ``suite =
     "generated"``: ``count`` scenarios of :mod:`shipsim.generated` from ``seed`` on (robust unless ``autopilot``)."""
-    from shipsim.campaign import campaign_success, run_many
+    from shipsim.results import campaign_success
+    from shipsim.run import run_many
     from shipsim.scenario import builtin_cases, load_scenario, suite_files, with_autopilot
 
     if suite == "generated":

@@ -532,7 +532,7 @@ def _straight_east(**params: float) -> tuple[PathGuidance, float, float]:
     """A 10 km leg along +x (chi_p = 0): the wheel-over lead sees no turn, so psi_d is the approach alone.
     Returns the guidance, the look-ahead Delta (m) it uses at 5 m/s and L (m)."""
     m = identify_manoeuvring("tanker_l186")
-    pp = PathParams(**{"cte_lead_T": 0.0, "lookahead_decay_L": 0.0, "kick_angle": 0.0, **params})  # one term at a time
+    pp = PathParams(**{"cte_lead_T": 0.0, "kick_angle": 0.0, **params})  # one term at a time
     g = PathGuidance(np.array([[0.0, 0.0, 5.0], [10000.0, 0.0, 5.0]]), m, pp)
     delta = min(max(pp.lookahead_L * m.L, pp.lookahead_min_L * m.L), pp.lookahead_max_L * m.L)
     return g, delta, m.L
@@ -563,15 +563,14 @@ def test_the_cross_track_lead_uses_the_error_predicted_from_the_course_over_grou
     assert wrap_pi(out.theta_d) == pytest.approx(-math.atan(lead / delta) - math.atan2(v, u), abs=1e-12)
 
 
-def test_the_look_ahead_shortens_far_from_the_path() -> None:
-    """lookahead_decay_L: Delta(e) = Delta_min + (Delta - Delta_min) exp(-(e / (decay L))^2) (Lekkas & Fossen
-    2012's time-varying look-ahead); at e = decay L the gap to Delta_min has fallen by e."""
-    g, delta, L = _straight_east(lookahead_decay_L=1.0)
-    d_min = PathParams().lookahead_min_L * L
-    e = 1.0 * L
-    d_e = d_min + (delta - d_min) * math.exp(-1.0)
-    out = g.step(2000.0, e, 0.0, 5.0, 0.0)
-    assert wrap_pi(out.theta_d) == pytest.approx(-math.atan(e / d_e), abs=1e-12)
+def test_the_options_measured_worse_are_gone() -> None:
+    """Issue 20: the robust profile's options that were off by default and measured worse are no settings any
+    more (an old file naming one is refused, naming it)."""
+    for name in ("lookahead_decay_L", "crab_gamma", "crab_tau_T", "turn_drift_correction", "virtual_ahead", "kappa",
+                 "integral_band_B", "wheel_over_R", "drift_tau_T"):
+        assert name not in PathParams.model_fields
+        with pytest.raises(ValueError, match=name):
+            PathParams(**{name: 0.0})
 
 
 def test_the_kick_raises_the_speed_order_while_the_heading_is_far_off() -> None:

@@ -54,7 +54,7 @@ LAYERS: tuple[frozenset[str], ...] = (
     frozenset({"simulator", "scenario"}),
     frozenset({"maneuvers", "pydyna", "results", "identification", "steady"}),
     frozenset({"run", "record", "generated"}),
-    frozenset({"campaign", "studies"}),
+    frozenset({"studies"}),
     frozenset({"ros", "web"}),
     frozenset({"cli"}),
 )

@@ -6,6 +6,7 @@ The status vocabulary is :class:`shipsim.status.RunStatus` (re-exported here).
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -84,3 +85,15 @@ class RunResult:
                 vessel.hull_outline(60), out,
             )
         return files
+
+
+def campaign_success(results: Sequence[RunResult]) -> bool:
+    """Monograph success of a set of runs of one scenario (eq. 5.1-5.2, §6.2.1): every run reached the final
+    waypoint and the mean over the runs of the mean |cross-track error| is below half the beam."""
+    if not results:
+        return False
+    if not all(bool(r.metrics.get("reached_final")) for r in results):
+        return False
+    beam = float(results[0].metrics.get("beam", float("nan")))
+    ctes = [float(r.metrics["cte_mean"]) for r in results]
+    return sum(ctes) / len(ctes) < beam / 2.0

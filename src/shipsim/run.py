@@ -515,8 +515,53 @@ def run_scenario(
     return LiveRun(scenario, seed=seed).run(progress=progress)
 
 
+def run_seeds(scenario: Scenario, runs: int, seed: int | None = None) -> list[int]:
+    """Seeds of repeated runs of one scenario: the first run's seed (the scenario's unless given), then +1, +2, ..."""
+    first = scenario.seed if seed is None else int(seed)
+    return [first + i for i in range(runs)]
+
+
+def run_many(scenario: Scenario, runs: int = 1, seed: int | None = None, progress: bool = False) -> list[RunResult]:
+    """Run ``scenario`` ``runs`` times with seeds ``seed, seed+1, ...`` (:func:`run_seeds`); a progress bar on
+    stderr if asked (``shipsim run --runs``, ``shipsim cases``; a channel study is :mod:`shipsim.studies`)."""
+    seeds = run_seeds(scenario, runs, seed)
+    if not progress:
+        return [run_scenario(scenario, seed=s) for s in seeds]
+    from rich.progress import BarColumn, Progress, TaskID, TextColumn, TimeElapsedColumn
+
+    results: list[RunResult] = []
+    with Progress(
+        TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.percentage:>5.1f}%"),
+        TimeElapsedColumn(), transient=True,
+    ) as bar:
+        for i, s in enumerate(seeds):
+            task = bar.add_task(f"{scenario.name} run {i + 1}/{len(seeds)}", total=1.0)
+
+            def report(fraction: float, task: TaskID = task) -> None:
+                bar.update(task, completed=fraction)
+
+            results.append(run_scenario(scenario, seed=s, progress=report))
+            bar.update(task, completed=1.0)
+    return results
+
+
 __all__ = [
-    "LiveRun", "LoopAutopilot", "LoopSimulator", "RunBlocks", "RunResult", "RunStatus", "build_autopilot",
-    "build_blocks", "closed_loop", "component_seeds", "end_message", "hull_points", "route_warnings", "run_metrics",
-    "run_scenario", "timeseries_frame",
+    "LiveRun",
+    "LoopAutopilot",
+    "LoopSimulator",
+    "RunBlocks",
+    "RunResult",
+    "RunStatus",
+    "build_autopilot",
+    "build_blocks",
+    "closed_loop",
+    "component_seeds",
+    "end_message",
+    "hull_points",
+    "route_warnings",
+    "run_many",
+    "run_metrics",
+    "run_scenario",
+    "run_seeds",
+    "timeseries_frame",
 ]

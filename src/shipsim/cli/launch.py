@@ -40,8 +40,8 @@ def register(app: typer.Typer) -> None:
                                                      "graph (and --wait-for-backend's init_simul), s")] = 90.0,
     ) -> None:
         """Start every node as its own process, run SCENARIO to the end, print the metrics, stop every process."""
-        from shipsim.campaign import campaign_success
         from shipsim.errors import ShipsimError
+        from shipsim.results import campaign_success
         from shipsim.ros.launch import LaunchTimeoutError, NodeDiedError, launch
         from shipsim.scenario import load_scenario, with_autopilot
 

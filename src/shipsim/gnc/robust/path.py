@@ -19,19 +19,17 @@ ILOS on the current segment (Borhaug, Pavlov & Pettersen 2008; Fossen 2011 eq. 1
     e       cross-track error, positive to the left of the path (m)
     chi_p   the path's direction at the ship's nearest point (rad from east CCW)
     Delta   = clip(lookahead_L * L + lookahead_s * U, Delta_min, Delta_max)        (m)
-    y_int'  = U Delta e / (Delta^2 + (e + kappa y_int)^2)
-    psi_d   = chi_p - atan((e + kappa y_int) / Delta) - beta,   beta = atan2(v, u)
+    psi_d   = chi_p - atan(e / Delta) - beta,   beta = atan2(v, u)
 
-with u, v the estimated body-frame velocity over ground, so beta holds the current's crab angle; optionally
-(``turn_drift_correction``) the ship's own drift in a turn, beta_t = -k r L / U (k identified from the steady turn),
-is taken out of it.  The integral (``kappa`` > 0) absorbs a steady remainder while |e| is inside ``integral_band``.
-After the final leg's end line the ship is steered straight at the final waypoint (it turns back rather than sail
-away).
+with u, v the estimated body-frame velocity over ground, so beta holds the current's crab angle.  (The ILOS
+integral, a low-passed or adaptive crab angle, the turn's own drift, a virtual ship ahead and a time-varying
+look-ahead were options, off by default and measured worse; they were removed on 2026-12-22, docs/gnc.md keeps
+the measurements.)  After the final leg's end line the ship is steered straight at the final waypoint (it turns
+back rather than sail away).
 
 Approach terms (docs/gnc.md): ``cte_lead_T`` takes the approach angle on the error predicted
 T_lead = cte_lead_T T' L / U ahead, e + T_lead U sin(course over ground - chi_here), chi_here the path's direction
-at the nearest point; ``lookahead_decay_L`` shortens Delta far from the path (Lekkas & Fossen 2012),
-Delta(e) = Delta_min + (Delta - Delta_min) exp(-(e / (lookahead_decay_L L))^2).  Kick ahead: while
+at the nearest point.  Kick ahead: while
 |wrap(psi_d - psi)| > ``kick_angle`` the desired speed is raised to ``kick_speed_ratio`` times the set speed (at most
 the full-ahead speed n_max / rev_per_speed).
 
@@ -62,9 +60,7 @@ from shipsim.waypoints import check_waypoints
 
 PATH_STATE_DTYPE = np.dtype([
     ("segment", np.int64),  # index of the segment followed
-    ("y_int", np.float64),  # ILOS integral state, m
-    ("beta", np.float64),  # low-passed crab angle, rad
-    ("v_turn", np.float64),  # the ship's own sway in a turn, lagged, m/s
+    ("beta", np.float64),  # the crab angle, rad
     ("initialised", np.bool_),
     ("no_more_waypoints", np.bool_),
     ("finished", np.bool_),
@@ -317,19 +313,11 @@ class PathKernelParams(NamedTuple):
     lookahead_s: float
     lookahead_min: float
     lookahead_max: float
-    kappa: float
     max_intercept: float
-    integral_band: float
     wheel_over_s: float
     R_w_final: float
     end_at_final_line: bool
     crab: bool
-    drift_per_yaw_rate: float
-    crab_tau: float
-    crab_gamma: float
-    drift_tau: float
-    virtual_ahead: bool
-    lookahead_decay: float
     kick_angle: float
     kick_speed: float
     kick_ratio: float
@@ -345,11 +333,6 @@ class PathParams(StrictModel):
     lookahead_s: float = Field(default=0.0, ge=0.0, le=600.0, description="look-ahead per speed, s")
     lookahead_min_L: float = Field(default=0.8, gt=0.0, le=20.0, description="smallest look-ahead over L, -")
     lookahead_max_L: float = Field(default=4.0, gt=0.0, le=50.0, description="largest look-ahead over L, -")
-    lookahead_decay_L: float = Field(
-        default=0.0, ge=0.0, le=20.0,
-        description="cross-track error per L at which the look-ahead has fallen from its value toward its smallest by"
-        " a factor e (time-varying look-ahead, Lekkas & Fossen 2012; 0: constant), -")
-    kappa: float = Field(default=0.0, ge=0.0, le=10.0, description="ILOS integral gain kappa, -")
     cte_lead_T: float = Field(
         default=0.15, ge=0.0, le=5.0,
         description="the approach angle is taken on the cross-track error predicted this many Nomoto time constants"
@@ -369,8 +352,6 @@ class PathParams(StrictModel):
         "the rudder's slipstream, not a race: the speed stays within 15 % of the set speed), -")
     max_intercept: float = Field(default=math.radians(90.0), gt=0.0, le=math.pi / 2,
                                  description="largest angle the LOS steers toward the path, rad")
-    integral_band_B: float = Field(default=1.0, gt=0.0, le=100.0,
-                                   description="the ILOS integral runs while |cross-track| < this * beam, -")
     wheel_over_T: float = Field(default=0.4, ge=0.0, le=5.0,
                                 description="wheel-over lead per Nomoto time constant, - (lead = this * T(U) * U)")
     feasible_factor: float = Field(default=1.05, ge=1.0, le=5.0,
@@ -378,18 +359,6 @@ class PathParams(StrictModel):
     radius_factor: float = Field(default=1.03, ge=0.5, le=5.0,
                                  description="turn radius over the ship's radius at the design rudder, -")
     crab_compensation: bool = Field(default=True, description="subtract the estimated crab angle atan2(v, u)")
-    turn_drift_correction: bool = Field(
-        default=False, description="take the ship's own drift in a turn (-k r L / U) out of the crab angle")
-    wheel_over_R: float = Field(default=0.4, ge=0.0, le=5.0,
-                                description="virtual ship's lead per turning radius, - (with virtual_ahead)")
-    virtual_ahead: bool = Field(default=False,
-                                description="wheel-over by a virtual ship ahead (else the tangent ahead)")
-    drift_tau_T: float = Field(default=0.5, ge=0.0, le=20.0,
-                               description="lag of the turn's own sway behind the yaw rate per Nomoto T, -")
-    crab_gamma: float = Field(default=0.0, ge=0.0, le=1000.0,
-                              description="ALOS adaptation gain (0: use the measured crab angle), -")
-    crab_tau_T: float = Field(default=0.0, ge=0.0, le=20.0,
-                              description="time constant of the crab angle's low-pass per Nomoto T, - (0: none)")
     R_w_final: float = Field(default=50.0, ge=0.0, description="acceptance radius of the final waypoint, m")
     end_at_final_line: bool = Field(default=False, description="also finish past the final waypoint's line")
     dt: float = Field(default=0.1, gt=0.0, le=1.0, description="step, s")
@@ -412,13 +381,9 @@ class PathParams(StrictModel):
         segments = smooth_route(waypoints, R_design, self.feasible_factor * model.R_min)
         return PathKernelParams(
             segments, waypoints, L, self.lookahead_L, self.lookahead_s, self.lookahead_min_L * L,
-            self.lookahead_max_L * L, self.kappa, self.max_intercept, self.integral_band_B * model.beam,
-            (self.wheel_over_R * model.R_turn * self.radius_factor if self.virtual_ahead
-             else self.wheel_over_T * model.T_prime * L),
-            self.R_w_final, self.end_at_final_line, self.crab_compensation,
-            model.drift_per_yaw_rate if self.turn_drift_correction else 0.0, self.crab_tau_T * model.T_prime * L,
-            self.crab_gamma, self.drift_tau_T * model.T_prime * L, self.virtual_ahead, self.lookahead_decay_L * L,
-            self.kick_angle, model.n_max / model.rev_per_speed, self.kick_speed_ratio,
+            self.lookahead_max_L * L, self.max_intercept, self.wheel_over_T * model.T_prime * L,
+            self.R_w_final, self.end_at_final_line, self.crab_compensation, self.kick_angle,
+            model.n_max / model.rev_per_speed, self.kick_speed_ratio,
             self.cte_lead_T * model.T_prime * L, self.cte_rate_lead_T * model.T_prime * L, self.dt,
         )
 
@@ -491,31 +456,17 @@ def path_step(p: PathKernelParams, s: Record, x: float, y: float, theta: float, 
         if reached_waypoint(x, y, xf, yf, p.R_w_final) or (
             p.end_at_final_line and missed_waypoint(x, y, wps[n - 2, 0], wps[n - 2, 1], xf, yf)):
             s.finished = True
-    if p.virtual_ahead:
-        # wheel-over: steer for a virtual ship lead metres ahead along the path, so a turn starts that much early
-        # and the cross-track error is measured against the route the early turn sails (not against the old leg)
-        xv = x + p.wheel_over_s * math.cos(chi)
-        yv = y + p.wheel_over_s * math.sin(chi)
-        kv = k
-        e, chi, _, rem_v = _segment_error(segs[kv], xv, yv)
-        while kv < nseg - 1 and rem_v <= 0.0:
-            kv += 1
-            e, chi, _, rem_v = _segment_error(segs[kv], xv, yv)
-    else:
-        chi = _tangent_ahead(segs, k, along, p.wheel_over_s)  # wheel-over: the path's direction lead metres ahead
+    chi = _tangent_ahead(segs, k, along, p.wheel_over_s)  # wheel-over: the path's direction lead metres ahead
     delta = p.L * p.lookahead_L + p.lookahead_s * U
     if delta < p.lookahead_min:
         delta = p.lookahead_min
     elif delta > p.lookahead_max:
         delta = p.lookahead_max
-    if p.lookahead_decay > 0.0:  # far from the path: a shorter look-ahead, a steeper approach
-        delta = p.lookahead_min + (delta - p.lookahead_min) * math.exp(-(e / p.lookahead_decay) ** 2)
     turning_back = last and remaining < 0.0  # past the final waypoint's line outside R_w_final: turn back to it
     if turning_back:
         chi = math.atan2(yf - y, xf - x)
         e = 0.0
-    z = e + p.kappa * s.y_int
-    z_lead = z
+    z_lead = e
     if p.cte_lead > 0.0 and U > 0.5 and not turning_back:
         # the error predicted T_lead = cte_lead_T T' L / U ahead: e + T_lead U sin(course over ground - chi)
         z_lead += p.cte_lead * math.sin(theta + math.atan2(v, u) - chi_here)
@@ -524,20 +475,14 @@ def path_step(p: PathKernelParams, s: Record, x: float, y: float, theta: float, 
         r_path = segs[k, SEG_DIR] * U / segs[k, SEG_R] if segs[k, SEG_KIND] != 0.0 else 0.0
         t_r = p.cte_rate_lead / U
         z_lead += 0.5 * U * t_r * t_r * (r - r_path) * math.cos(theta + math.atan2(v, u) - chi_here)
-    if abs(e) < p.integral_band:  # the integral absorbs a steady offset, not a manoeuvre's error
-        s.y_int += p.dt * U * delta * e / (delta * delta + z * z)
     beta = 0.0
     if p.crab:
-        tau_v = p.drift_tau / (U if U > 0.5 else 0.5)  # s: the sway's lag behind the yaw rate
-        s.v_turn += (-p.drift_per_yaw_rate * r * p.L - s.v_turn) * (p.dt / (tau_v + p.dt))
-        b_now = math.atan2(v - s.v_turn, u) if U > 0.5 else 0.0
+        b_now = math.atan2(v, u) if U > 0.5 else 0.0
         if not s.initialised:
             s.beta = b_now
-        if p.crab_gamma > 0.0:  # adaptive (ALOS, Fossen 2023): learnt from the cross-track error alone
-            s.beta += p.dt * p.crab_gamma * (U / p.L) * e / math.sqrt(delta * delta + e * e)
-        else:
-            tau = p.crab_tau / (U if U > 0.5 else 0.5)  # s: T'L/U
-            s.beta += wrap_pi(b_now - s.beta) * (p.dt / (tau + p.dt))
+        # the measured crab angle, kept as a state updated by its wrapped change (the same float operations as the
+        # low-pass with time constant 0 this was, so results stay bit for bit)
+        s.beta += wrap_pi(b_now - s.beta) * (p.dt / (0.0 + p.dt))
         beta = s.beta
     s.initialised = True
     approach = math.atan(z_lead / delta)

@@ -269,3 +269,47 @@ def test_viewer_shows_a_finished_study(tmp_path: Path, chromium: Path) -> None:
         finally:
             browser.close()
     assert shot.stat().st_size > 10_000
+
+
+def test_viewer_stops_and_deletes_a_study(tmp_path: Path, chromium: Path) -> None:
+    """A running study is listed with its status; picked, its Stop button ends it (the server says stopped, its
+    stored runs kept) and its Delete button, enabled once it has ended, removes it from the server and the list.
+    Oracle: ``GET /studies/{id}`` and ``GET /studies``."""
+    import urllib.error
+
+    from playwright import sync_api
+
+    from test_web_studies import SHORT_STUDY, wait_study
+
+    settings = ServerSettings(port=0, data_dir=tmp_path / "data", study_workers=1)
+    with serve_in_thread(settings) as base, sync_api.sync_playwright() as pw:
+        sid = _post(f"{base}/studies", {"study": {**SHORT_STUDY, "runs": 400}, "workers": 1})["id"]
+        wait_study(lambda p: _get(base + p), sid, until=("running",), stored=1)
+        browser = _launch(pw, chromium, tmp_path / "chromium-profile")
+        try:
+            page = browser.pages[0] if browser.pages else browser.new_page()
+            blocked: list[str] = []
+            _loopback_only(page, blocked)
+            errors: list[str] = []
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(base + "/", wait_until="load")
+            page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+            page.wait_for_selector(f"#study-select option[value='{sid}']", state="attached", timeout=10_000)
+            page.select_option("#study-select", sid)
+            page.wait_for_function("!document.getElementById('btn-study-stop').disabled", timeout=10_000)
+            assert page.is_disabled("#btn-study-delete")  # a running study is stopped before it is deleted
+            page.click("#btn-study-stop")
+            st = wait_study(lambda p: _get(base + p), sid, until=("stopped",), timeout_s=60.0)
+            assert st["stored"] >= 1
+            page.wait_for_function("!document.getElementById('btn-study-delete').disabled", timeout=10_000)
+            assert page.is_disabled("#btn-study-stop")
+            page.click("#btn-study-delete")
+            page.wait_for_function(f"!document.querySelector(\"#study-select option[value='{sid}']\")",
+                                   timeout=10_000)
+            with pytest.raises(urllib.error.HTTPError) as gone:
+                _get(f"{base}/studies/{sid}")
+            assert gone.value.code == 404 and _get(f"{base}/studies") == []
+            assert not errors, errors
+            assert not blocked, blocked
+        finally:
+            browser.close()

@@ -271,6 +271,65 @@ def test_a_server_stop_leaves_the_running_study_interrupted_and_the_queue_too(tm
         assert c.get(f"/studies/{running}/geometry").status_code == 404
 
 
+def _session_members(sid: int) -> list[int]:
+    """Pids of live (not zombie) processes of session ``sid`` (Linux /proc): a study process and its pool."""
+    out = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            fields = (proc / "stat").read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        if fields[0] != "Z" and int(fields[3]) == sid:  # state, ppid, pgrp, session
+            out.append(int(proc.name))
+    return out
+
+
+def test_a_study_is_stopped_and_deleted_on_the_server(tmp_path: Path) -> None:
+    """POST /studies/{id}/stop: a running study ends 'stopped' with its stored runs kept and no process left, a
+    queued one leaves the queue 'stopped' with nothing stored; a second stop is 409; DELETE removes a stopped
+    study's row and folder; DELETE of a running study is 409; bad ids are 404."""
+    data = tmp_path / "data"
+    with _client(data) as c:
+        running = c.post("/studies", json={"study": {**SHORT_STUDY, "runs": 400}, "workers": 1}).json()["id"]
+        queued = c.post("/studies", json={"study": SHORT_STUDY}).json()["id"]
+        wait_study(lambda p: c.get(p).json(), running, until=("running",), stored=1)
+        job = c.app.state.ctx.studies._current  # type: ignore[attr-defined]
+        sid = job.proc.pid  # the study process leads a session of its own; its pool workers are in it
+        assert len(_session_members(sid)) >= 2  # the study process and at least one pool worker
+        assert c.delete(f"/studies/{running}").status_code == 409  # active: stop it first
+        assert c.delete(f"/studies/{queued}").status_code == 409
+        st = c.post(f"/studies/{queued}/stop")
+        assert st.status_code == 200 and st.json()["status"] == "stopped" and st.json()["stored"] == 0
+        st = c.post(f"/studies/{running}/stop")
+        assert st.status_code == 200, st.text
+        st = st.json()
+        assert st["status"] == "stopped" and 1 <= st["stored"] < 400 and "resume" in st["error"]
+        folder = data / "studies" / running
+        assert _session_members(sid) == []  # the study process and its pool are gone
+        assert c.post(f"/studies/{running}/stop").status_code == 409  # nothing to stop any more
+        assert c.post("/studies/nosuchstudy/stop").status_code == 404
+        assert c.delete("/studies/nosuchstudy").status_code == 404
+        assert c.post("/studies/../x/stop").status_code == 404
+        stored = len(list((folder / "runs").glob("run_*.json")))
+        assert stored >= st["stored"]
+        gone = c.delete(f"/studies/{queued}")
+        assert gone.status_code == 200 and c.get(f"/studies/{queued}").status_code == 404
+        assert not (data / "studies" / queued).exists()
+        assert {x["id"] for x in c.get("/studies").json()} == {running}
+
+
+def test_serve_has_a_flag_for_every_study_setting() -> None:
+    from typer.testing import CliRunner
+
+    from shipsim.cli import app
+
+    res = CliRunner().invoke(app, ["serve", "--help"], env={"COLUMNS": "200"})
+    for flag in ("--max-study-runs", "--max-queued-studies", "--study-workers"):
+        assert flag in res.output
+
+
 def test_the_studies_routes_need_the_token_off_loopback(tmp_path: Path) -> None:
     with _client(tmp_path / "data", host="0.0.0.0", token="s3cret") as c:
         assert c.get("/studies").status_code == 401

@@ -27,6 +27,11 @@ def register(app: typer.Typer) -> None:
         origin_lat: float = typer.Option(-23.06255, help="map origin latitude, deg (default Angra dos Reis)"),
         origin_lon: float = typer.Option(-44.2772, help="map origin longitude, deg"),
         base_case: str = typer.Option("case01", help="case whose settings GET /start uses"),
+        max_study_runs: int = typer.Option(5000, help="most runs a study may ask for (POST /studies: 422 above)"),
+        max_queued_studies: int = typer.Option(
+            8, help="studies that may wait behind the running one (POST /studies: 503 above)"),
+        study_workers: int | None = typer.Option(
+            None, help="worker processes of a study that asks for no number (default: one per core)"),
         warm_up: bool = typer.Option(True, help="compile the simulator at start so the first run starts at once"),
         log_level: str = typer.Option("info", help="uvicorn log level"),
     ) -> None:
@@ -48,6 +53,9 @@ def register(app: typer.Typer) -> None:
                     max_body_bytes=max_body,
                     origin=(origin_lat, origin_lon),
                     base_case=base_case,
+                    max_study_runs=max_study_runs,
+                    max_queued_studies=max_queued_studies,
+                    study_workers=study_workers,
                 )
             )
         except InputError as exc:

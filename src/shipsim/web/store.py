@@ -301,6 +301,13 @@ class RunStore:
             rows = self._db.execute("SELECT * FROM studies ORDER BY created DESC LIMIT ?", (limit,)).fetchall()
         return [self._study_record(r) for r in rows]
 
+    def delete_study(self, study_id: str) -> bool:
+        """Remove a study's row and folder; False when it did not exist."""
+        with self._lock:
+            cur = self._db.execute("DELETE FROM studies WHERE id = ?", (study_id,))
+        shutil.rmtree(self.study_dir(study_id), ignore_errors=True)
+        return cur.rowcount > 0
+
     def mark_studies_interrupted(self) -> int:
         """Turn every study left queued or running (a server stop or crash) into ``interrupted``; returns how
         many.  What they stored stays in their folders."""

@@ -7,6 +7,9 @@ with optional ``runs`` (overrides the study's) and ``workers``; or the study fil
 (:mod:`shipsim.web.study_runner`, one at a time) into ``<data_dir>/studies/<id>/``.
 ``GET /studies``, ``GET /studies/{id}`` (status, progress, the summary once finished),
 ``GET /studies/{id}/figures/{name}``, ``/tables/{name}?format=csv|parquet``, ``/report``, ``/geometry``.
+``POST /studies/{id}/stop`` ends a queued or running study (``stopped``, its stored runs kept: ``shipsim study
+--resume`` on its folder continues it); ``DELETE /studies/{id}`` removes a study that is not active (its row and
+folder; 409 while it is queued or running).
 
 A study names its vessel and environments by built-in names only: no route takes a file path.
 """
@@ -284,6 +287,42 @@ def get_study(study_id: str, c: ServerContext = Depends(ctx)) -> dict[str, Any]:
     """Status (queued, running, finished, error, interrupted), progress (stored runs / runs), the study, and once
     finished the summary (``shipsim study --json``'s object) and the addresses of its outputs."""
     return study_view(c, _record(c, study_id))
+
+
+@router.post("/studies/{study_id}/stop", summary="End a queued or running study (status stopped)")
+async def stop_study(study_id: str, c: ServerContext = Depends(ctx)) -> dict[str, Any]:
+    """The study leaves the queue, or its processes are ended (SIGTERM, SIGKILL after a grace); its stored runs stay.
+    Answers once it has ended (409 when it is not active)."""
+    rec = _record(c, study_id)
+    if not rec.status.active or not await run_in_threadpool(c.studies.stop, rec.id):
+        raise HTTPException(status_code=409, detail={
+            "success": False, "message": f"study {rec.id!r} is {rec.status.value}: there is nothing to stop"})
+    rec = await run_in_threadpool(_wait_final, c, rec.id)
+    return study_view(c, rec)
+
+
+def _wait_final(c: ServerContext, study_id: str, timeout_s: float = 30.0) -> StudyRecord:
+    """The study's record once its status is final (or after ``timeout_s``)."""
+    import time
+
+    end = time.monotonic() + timeout_s
+    while True:
+        rec = _record(c, study_id)
+        if not rec.status.active or time.monotonic() > end:
+            return rec
+        time.sleep(0.05)
+
+
+@router.delete("/studies/{study_id}", summary="Delete a study that is not active (its row and folder)")
+def delete_study(study_id: str, c: ServerContext = Depends(ctx)) -> dict[str, Any]:
+    """409 while it is queued or running (stop it first)."""
+    rec = _record(c, study_id)
+    if rec.status.active:
+        raise HTTPException(status_code=409, detail={
+            "success": False, "message": f"study {rec.id!r} is {rec.status.value}: stop it first "
+                                         f"(POST /studies/{rec.id}/stop)"})
+    c.store.delete_study(rec.id)
+    return {"success": True, "id": rec.id, "deleted": True}
 
 
 @router.get("/studies/{study_id}/figures/{name}", summary="One of a finished study's figures (PNG)")

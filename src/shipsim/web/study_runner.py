@@ -44,6 +44,7 @@ class StudyJob:
     workers: int
     folder: Path
     proc: subprocess.Popen[bytes] | None = None
+    stop_requested: bool = False
 
 
 def stored_runs(folder: Path) -> int:
@@ -104,6 +105,36 @@ class StudyManager:
             self._cond.notify_all()
         return study_id
 
+    def stop(self, study_id: str) -> bool:
+        """End a queued or running study at the user's request (``POST /studies/{id}/stop``): a queued one leaves
+        the queue, a running one's process group gets SIGTERM (SIGKILL after :data:`STOP_GRACE_S`); either ends
+        ``stopped`` with its stored runs kept (``shipsim study --resume`` on its folder continues it, as an
+        interrupted one).  False when it is neither queued nor running here."""
+        with self._cond:
+            queued = next((j for j in self._queue if j.id == study_id), None)
+            if queued is not None:
+                self._queue.remove(queued)
+            current = self._current if self._current is not None and self._current.id == study_id else None
+            if current is not None:
+                current.stop_requested = True
+        if queued is not None:
+            self._end(queued, RunStatus.STOPPED, "stopped before it started (POST /studies/{id}/stop)")
+            return True
+        if current is None:
+            return False
+        self._signal(current, signal.SIGTERM)
+
+        def _kill_late(job: StudyJob = current) -> None:
+            proc = job.proc
+            if proc is not None:
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    proc.wait(STOP_GRACE_S)
+                    return
+                self._signal(job, signal.SIGKILL)
+
+        threading.Thread(target=_kill_late, name=f"stop-{study_id}", daemon=True).start()
+        return True
+
     def shutdown(self, timeout_s: float = 30.0) -> None:
         """Server stop: end the running study's processes, mark it and the queued ones ``interrupted``."""
         with self._cond:
@@ -150,6 +181,9 @@ class StudyManager:
         with open(job.folder / LOG_FILE, "ab") as err, self._cond:
             if self._closing:
                 return
+            if job.stop_requested:  # stopped between the queue and its process
+                self._end(job, RunStatus.STOPPED, "stopped before it started (POST /studies/{id}/stop)")
+                return
             job.proc = subprocess.Popen(
                 [sys.executable, "-m", "shipsim.web.study_child"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                 stderr=err, start_new_session=True, env={**os.environ, "MPLBACKEND": "Agg"},
@@ -163,7 +197,10 @@ class StudyManager:
             result = {}
         with self._cond:
             closing = self._closing
-        if result.get("status") == "finished":
+        if job.stop_requested:
+            self._end(job, RunStatus.STOPPED, "stopped by the user (POST /studies/{id}/stop); the stored runs are "
+                      "kept: shipsim study --resume on its folder continues it")
+        elif result.get("status") == "finished":
             self._end(job, RunStatus.FINISHED, None)
         elif closing:
             self._end(job, RunStatus.INTERRUPTED, "the server stopped while the study was running")

@@ -38,6 +38,7 @@
     seenRuns: new Set(),
     seenInit: false,
     study: null, // a finished study shown instead of the case: {id, name, summary, geometry, drawnTracks}
+    studyStatus: {}, // every listed study's status, by id (the stop and delete buttons)
   };
 
   const $ = (id) => document.getElementById(id);
@@ -359,6 +360,11 @@
     const active = !!(S.run && ["queued", "starting", "running"].includes(S.run.status));
     $("btn-start").disabled = active || !S.scenario || !!S.study;
     $("study-select").disabled = active;
+    const sid = $("study-select").value;
+    const sst = sid ? S.studyStatus[sid] : undefined;
+    const studyActive = ["queued", "starting", "running"].includes(sst);
+    $("btn-study-stop").disabled = !sid || !studyActive;
+    $("btn-study-delete").disabled = !sid || sst === undefined || studyActive;
     $("btn-end").disabled = !active;
     $("btn-rerun").disabled = active || !S.lastScenario;
     $("case-select").disabled = active;
@@ -407,20 +413,54 @@
   }
   async function refreshStudies() {
     try {
-      const studies = (await api("/studies?limit=100")).filter((s) => s.status === "finished");
+      const studies = await api("/studies?limit=100");
+      S.studyStatus = {};
+      for (const s of studies) S.studyStatus[s.id] = s.status;
       const sel = $("study-select");
       const keep = S.study ? S.study.id : sel.value;
-      const want = ['<option value="">(studies)</option>'].concat(studies.map((s) => s.id)).join("|");
-      if (sel.dataset.list === want) return; // unchanged: keep the open list as it is
-      sel.dataset.list = want;
-      sel.innerHTML = '<option value="">(studies)</option>';
-      for (const s of studies) {
-        const o = document.createElement("option");
-        o.value = s.id; o.textContent = `${s.name} (${s.runs} runs, ${s.id})`;
-        sel.appendChild(o);
+      const label = (s) => s.status === "finished" ? `${s.name} (${s.runs} runs, ${s.id})`
+        : `${s.name} (${s.status}, ${s.stored} of ${s.runs} runs, ${s.id})`;
+      const want = ['<option value="">(studies)</option>'].concat(studies.map((s) => `${s.id}:${label(s)}`)).join("|");
+      if (sel.dataset.list !== want) { // unchanged: keep the open list as it is
+        sel.dataset.list = want;
+        sel.innerHTML = '<option value="">(studies)</option>';
+        for (const s of studies) {
+          const o = document.createElement("option");
+          o.value = s.id; o.textContent = label(s);
+          sel.appendChild(o);
+        }
+        sel.value = studies.some((s) => s.id === keep) ? keep : "";
       }
-      sel.value = studies.some((s) => s.id === keep) ? keep : "";
+      buttons();
     } catch (e) { /* the list is a convenience */ }
+  }
+  async function pickStudy(id) {
+    if (!id) { hideStudy(); return; }
+    if (S.studyStatus[id] === "finished") { await showStudy(id); return; }
+    if (S.study) { S.study = null; document.body.classList.remove("study-mode"); fit(); updatePanel(); drawPlots(); }
+    buttons();
+    setStatus(`study ${id} is ${S.studyStatus[id] || "unknown"}: its map comes when it has finished`);
+  }
+  async function stopStudy() {
+    const id = $("study-select").value;
+    if (!id) return;
+    setStatus(`stopping study ${id} ...`);
+    try {
+      const st = await api(`/studies/${encodeURIComponent(id)}/stop`, { method: "POST" });
+      setStatus(`study ${st.name}: ${st.status}, ${st.stored} of ${st.runs} runs stored`);
+    } catch (e) { setStatus(`study ${id}: ${e.message || e}`, true); }
+    await refreshStudies();
+  }
+  async function deleteStudy() {
+    const id = $("study-select").value;
+    if (!id) return;
+    try {
+      await api(`/studies/${encodeURIComponent(id)}`, { method: "DELETE" });
+      if (S.study && S.study.id === id) hideStudy();
+      $("study-select").value = "";
+      setStatus(`study ${id} deleted`);
+    } catch (e) { setStatus(`study ${id}: ${e.message || e}`, true); }
+    await refreshStudies();
   }
 
   // ---- scenario --------------------------------------------------------------------------------------
@@ -673,7 +713,9 @@
       $("btn-rerun").addEventListener("click", () => { if (S.lastScenario) { S.scenario = JSON.parse(JSON.stringify(S.lastScenario)); start(S.scenario); } });
       $("btn-fit").addEventListener("click", fit);
       $("run-select").addEventListener("change", (ev) => { if (ev.target.value) watch(ev.target.value); });
-      $("study-select").addEventListener("change", (ev) => { if (ev.target.value) showStudy(ev.target.value); else hideStudy(); });
+      $("study-select").addEventListener("change", (ev) => pickStudy(ev.target.value));
+      $("btn-study-stop").addEventListener("click", stopStudy);
+      $("btn-study-delete").addEventListener("click", deleteStudy);
       setupMap();
       resize();
       await loadCase(initial);

@@ -8,6 +8,7 @@ stored files: metrics, time series, per-bin figures, track.  The study is a 2.6 
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -265,7 +266,67 @@ def test_bad_input_is_one_error_naming_the_field_before_any_run(tmp_path: Path, 
 def test_a_folder_is_locked_while_a_study_runs_in_it(study: Study, tmp_path: Path) -> None:
     from shipsim.errors import InputError
 
-    with StudyFolder(tmp_path / "f").open(study, resume=False), pytest.raises(InputError, match="another process"):
+    with StudyFolder(tmp_path / "f").open(study, resume=False), pytest.raises(
+            InputError, match=rf"another process is running a study in .* \(pid {os.getpid()}\)"):
         StudyFolder(tmp_path / "f").open(study, resume=True)
     with StudyFolder(tmp_path / "f").open(study, resume=True) as folder:  # released: resumable
         assert folder.stored_indices() == []
+
+
+def _session_members(sid: int) -> list[int]:
+    """Pids of live (not zombie) processes of session ``sid`` (Linux /proc): a study process and its workers."""
+    out = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            fields = (proc / "stat").read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        if fields[0] != "Z" and int(fields[3]) == sid:  # state, ppid, pgrp, session
+            out.append(int(proc.name))
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("executor", "moment"), [
+    ("local", "start-up"), ("local", "mid-run"), ("local", "summary"), ("dask", "start-up"), ("dask", "mid-run"),
+])
+def test_a_study_whose_own_process_is_sigkilled_leaves_no_worker_and_resumes(study_file: Path, reference,
+                                                                             tmp_path: Path, executor: str,
+                                                                             moment: str) -> None:
+    """SIGKILL to the study's process alone (not its group: its pool's workers or Dask's cluster must notice and
+    end by themselves), at start-up (the folder just locked), mid-run (3 runs stored) or once every run is stored
+    (the summary being written, or just written); within 30 s no process of its session is left, and ``--resume``
+    gives the uninterrupted study's runs and figures."""
+    ref, ref_doc = reference
+    out = tmp_path / "killed"
+    args = ["study", str(study_file), "--runs", str(REF_RUNS), "--workers", "2", "--out", str(out), "--json",
+            *(["--dask", "local"] if executor == "dask" else [])]
+    proc = subprocess.Popen([*SHIPSIM, *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    want = {"start-up": 0, "mid-run": 3, "summary": REF_RUNS}[moment]
+    try:
+        deadline = time.monotonic() + 300.0  # a guard against hanging, not a speed requirement
+        while not (out / ".lock").exists() or len(RunOutcome.stored(out / "runs")) < want:
+            assert proc.poll() is None, "the study ended before it was killed"
+            assert time.monotonic() < deadline, f"{want} runs were not stored"
+            time.sleep(0.002)
+        os.kill(proc.pid, signal.SIGKILL)  # the study's own process only
+        proc.wait()
+        deadline = time.monotonic() + 30.0
+        while _session_members(proc.pid) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        left = _session_members(proc.pid)
+        assert left == [], f"processes outlived the study: {left}"
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)  # no test leaves a process behind
+    assert proc.returncode == -signal.SIGKILL
+    stored = RunOutcome.stored(out / "runs") if (out / "runs").exists() else []
+    res = subprocess.run([*SHIPSIM, *args, "--resume"], capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    doc = json.loads(res.stdout)
+    assert (doc["completed"], doc["failed"], doc["computed"]) == (REF_RUNS, 0, REF_RUNS - len(stored))
+    assert_same_runs(out, ref, range(REF_RUNS))
+    assert doc["bins"] == ref_doc["bins"] and (out / "report.html").is_file()

@@ -3,7 +3,8 @@
 Layout of a folder (``runs/studies/<name>`` unless ``--out`` says otherwise)::
 
     study.json            the validated study as run (every default filled in): what --resume checks against
-    .lock                 held (flock) by the process running the study; the kernel drops it if that dies
+    .lock                 held (flock) by the process running the study, its pid inside; the kernel drops it if
+                          that dies
     runs/run_00017.json   one run: status, metrics, per-bin figures, decimated track (marks the run as stored)
     runs/run_00017.parquet  its time series (renamed into place before the JSON)
     summary.json, report.html, tables and figures   written at the end
@@ -93,12 +94,20 @@ class StudyFolder:
         return self
 
     def _lock(self) -> None:
+        """Take the folder's flock and write this process's pid into it (the holder a refusal names)."""
         fd = os.open(self.path / LOCK_FILE, os.O_RDWR | os.O_CREAT, 0o644)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
+            try:
+                owner = os.pread(fd, 64, 0).decode("ascii", "replace").strip() or "unknown"
+            except OSError:
+                owner = "unknown"
             os.close(fd)
-            raise InputError(f"--out: another process is running a study in {self.path}") from None
+            raise InputError(f"--out: another process is running a study in {self.path} (pid {owner}); wait for "
+                             "it or stop it, or give this study another --out") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode("ascii"), 0)
         self._lock_fd = fd
 
     def close(self) -> None:

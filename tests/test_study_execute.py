@@ -291,6 +291,7 @@ def _session_members(sid: int) -> list[int]:
 @pytest.mark.slow
 @pytest.mark.parametrize(("executor", "moment"), [
     ("local", "start-up"), ("local", "mid-run"), ("local", "summary"), ("dask", "start-up"), ("dask", "mid-run"),
+    ("dask", "summary"),
 ])
 def test_a_study_whose_own_process_is_sigkilled_leaves_no_worker_and_resumes(study_file: Path, reference,
                                                                              tmp_path: Path, executor: str,

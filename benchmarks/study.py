@@ -83,8 +83,7 @@ def main() -> None:
                     help="sail the study with this profile (default: the study file's)")
     args = ap.parse_args()
     study = load_study(args.study)
-    if args.autopilot:
-        study = study.model_copy(update={"autopilot": args.autopilot})
+    study = study.with_autopilot(args.autopilot)
     baseline = scalar_baseline()
     single = single_run_rate(study, min(args.reference_runs, args.runs))
     print(f"single-run closed loop: {single:,.0f} steps/s (setup and result included)")

@@ -22,6 +22,7 @@ import pytest
 from typer.testing import CliRunner
 
 import study_faults
+from procs import session_members
 from shipsim.cli import app
 from shipsim.studies.config import Study, load_study
 from shipsim.studies.execute import run_study
@@ -273,21 +274,6 @@ def test_a_folder_is_locked_while_a_study_runs_in_it(study: Study, tmp_path: Pat
         assert folder.stored_indices() == []
 
 
-def _session_members(sid: int) -> list[int]:
-    """Pids of live (not zombie) processes of session ``sid`` (Linux /proc): a study process and its workers."""
-    out = []
-    for proc in Path("/proc").iterdir():
-        if not proc.name.isdigit():
-            continue
-        try:
-            fields = (proc / "stat").read_text().rsplit(")", 1)[1].split()
-        except (OSError, IndexError):
-            continue
-        if fields[0] != "Z" and int(fields[3]) == sid:  # state, ppid, pgrp, session
-            out.append(int(proc.name))
-    return out
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize(("executor", "moment"), [
     ("local", "start-up"), ("local", "mid-run"), ("local", "summary"), ("dask", "start-up"), ("dask", "mid-run"),
@@ -316,9 +302,9 @@ def test_a_study_whose_own_process_is_sigkilled_leaves_no_worker_and_resumes(stu
         os.kill(proc.pid, signal.SIGKILL)  # the study's own process only
         proc.wait()
         deadline = time.monotonic() + 30.0
-        while _session_members(proc.pid) and time.monotonic() < deadline:
+        while session_members(proc.pid) and time.monotonic() < deadline:
             time.sleep(0.1)
-        left = _session_members(proc.pid)
+        left = session_members(proc.pid)
         assert left == [], f"processes outlived the study: {left}"
     finally:
         with contextlib.suppress(ProcessLookupError):

@@ -7,9 +7,11 @@ scenario the server ran (``GET /runs/{id}``), to the 0.1 m the viewer rounds a d
 
 from __future__ import annotations
 
+import contextlib
 import json
 import time
 import urllib.request
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -51,6 +53,24 @@ def _launch(pw: Any, chromium: Path, profile: Path) -> Any:
     )
 
 
+@contextlib.contextmanager
+def _open_viewer(pw: Any, chromium: Path, profile: Path, base: str) -> Iterator[tuple[Any, list[str], list[str]]]:
+    """The viewer at ``base`` in a fresh headless Chromium, offline, ready (``body[data-ready]``): (page, the page's
+    script errors, the requests it tried to send off this machine); the browser is closed afterwards."""
+    browser = _launch(pw, chromium, profile)
+    try:
+        page = browser.pages[0] if browser.pages else browser.new_page()
+        blocked: list[str] = []
+        _loopback_only(page, blocked)
+        errors: list[str] = []
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(base + "/", wait_until="load")
+        page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+        yield page, errors, blocked
+    finally:
+        browser.close()
+
+
 def _post(url: str, body: Any) -> Any:
     req = urllib.request.Request(url, data=json.dumps(body).encode(), headers={"Content-Type": "application/json"})
     with urllib.request.urlopen(req, timeout=10) as r:  # loopback only
@@ -73,68 +93,58 @@ def test_viewer_drag_start_case3_watch_and_end(tmp_path: Path, chromium: Path) -
     settings = ServerSettings(port=0, data_dir=tmp_path / "data", pace=60.0)
     ARTIFACTS.mkdir(exist_ok=True)
     shot = ARTIFACTS / "viewer_e2e.png"
-    with serve_in_thread(settings, live_factory=None) as base, sync_api.sync_playwright() as pw:
-        browser = _launch(pw, chromium, tmp_path / "chromium-profile")
-        try:
-            page = browser.pages[0] if browser.pages else browser.new_page()
-            blocked: list[str] = []
-            _loopback_only(page, blocked)
-            errors: list[str] = []
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(base + "/", wait_until="load")
-            page.wait_for_selector("body[data-ready='1']", timeout=30_000)
-            # case03 is the viewer's first case already, and picking it again reloads it: pick another case
-            # first, so that no reload is still in flight (it would undo the drag below) once case03 is shown
-            page.select_option("#case-select", "case01")
-            page.wait_for_function("(window.shipsimViewer.state.scenario || {}).name === 'case01'")
-            page.select_option("#case-select", "case03")
-            page.wait_for_function("(window.shipsimViewer.state.scenario || {}).name === 'case03'")
-            before = page.evaluate("window.shipsimViewer.state.scenario.waypoints[1]")
-            sx, sy = page.evaluate("window.shipsimViewer.waypointScreen(2)")
-            page.mouse.move(sx, sy)
-            page.mouse.down()
-            for k in range(1, 11):
-                page.mouse.move(sx + 8 * k, sy + 3 * k)
-            page.mouse.up()
-            after = page.evaluate("window.shipsimViewer.state.scenario.waypoints[1]")
-            assert after["x"] > before["x"] + 10 and after["y"] < before["y"] - 1, (before, after)
-            assert "wp 2" in (page.text_content("#p-selected") or "")
-            page.fill("#pace", "150")
-            page.click("#btn-start")
-            page.wait_for_function("window.shipsimViewer.state.stateCount >= 3", timeout=60_000)
-            first = _panel(page)
-            page.wait_for_function(
-                "(t0) => { const s = window.shipsimViewer.state.snap; return s && s.time > t0 + 5; }",
-                arg=float(first["p-time"].split()[0]), timeout=60_000,
-            )
-            time.sleep(0.3)
-            second = _panel(page)
-            assert second["p-time"] != first["p-time"] and second["p-x"] != first["p-x"], (first, second)
-            assert second["p-status"] == "running"
-            run_id = page.text_content("#p-run")
-            run = _get(f"{base}/runs/{run_id}")
-            wp = run["scenario"]["waypoints"][1]
-            assert (wp["x"], wp["y"]) == (after["x"], after["y"])  # start used the dragged position
-            assert len(page.evaluate("window.shipsimViewer.state.track")) >= 2
-            page.wait_for_function("window.shipsimViewer.state.snap.time > 450", timeout=60_000)  # mid-path
-            time.sleep(0.2)
-            page.screenshot(path=str(shot))
-            page.click("#btn-end")
-            page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)
-            assert _get(f"{base}/runs/{run_id}")["status"] == "stopped"
-            page.click("#btn-rerun")  # the same scenario again, a new run
-            page.wait_for_function(
-                "(old) => { const r = window.shipsimViewer.state.run; return r.id !== old && r.status === 'running'; }",
-                arg=run_id, timeout=60_000,
-            )
-            rerun_id = page.text_content("#p-run")
-            assert _get(f"{base}/runs/{rerun_id}")["scenario"]["waypoints"][1]["x"] == after["x"]
-            page.click("#btn-end")
-            page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)
-            assert not errors, errors
-            assert not blocked, blocked  # the page asked for nothing outside this server
-        finally:
-            browser.close()
+    with (serve_in_thread(settings, live_factory=None) as base, sync_api.sync_playwright() as pw,
+          _open_viewer(pw, chromium, tmp_path / "chromium-profile", base) as (page, errors, blocked)):
+        # case03 is the viewer's first case already, and picking it again reloads it: pick another case
+        # first, so that no reload is still in flight (it would undo the drag below) once case03 is shown
+        page.select_option("#case-select", "case01")
+        page.wait_for_function("(window.shipsimViewer.state.scenario || {}).name === 'case01'")
+        page.select_option("#case-select", "case03")
+        page.wait_for_function("(window.shipsimViewer.state.scenario || {}).name === 'case03'")
+        before = page.evaluate("window.shipsimViewer.state.scenario.waypoints[1]")
+        sx, sy = page.evaluate("window.shipsimViewer.waypointScreen(2)")
+        page.mouse.move(sx, sy)
+        page.mouse.down()
+        for k in range(1, 11):
+            page.mouse.move(sx + 8 * k, sy + 3 * k)
+        page.mouse.up()
+        after = page.evaluate("window.shipsimViewer.state.scenario.waypoints[1]")
+        assert after["x"] > before["x"] + 10 and after["y"] < before["y"] - 1, (before, after)
+        assert "wp 2" in (page.text_content("#p-selected") or "")
+        page.fill("#pace", "150")
+        page.click("#btn-start")
+        page.wait_for_function("window.shipsimViewer.state.stateCount >= 3", timeout=60_000)
+        first = _panel(page)
+        page.wait_for_function(
+            "(t0) => { const s = window.shipsimViewer.state.snap; return s && s.time > t0 + 5; }",
+            arg=float(first["p-time"].split()[0]), timeout=60_000,
+        )
+        time.sleep(0.3)
+        second = _panel(page)
+        assert second["p-time"] != first["p-time"] and second["p-x"] != first["p-x"], (first, second)
+        assert second["p-status"] == "running"
+        run_id = page.text_content("#p-run")
+        run = _get(f"{base}/runs/{run_id}")
+        wp = run["scenario"]["waypoints"][1]
+        assert (wp["x"], wp["y"]) == (after["x"], after["y"])  # start used the dragged position
+        assert len(page.evaluate("window.shipsimViewer.state.track")) >= 2
+        page.wait_for_function("window.shipsimViewer.state.snap.time > 450", timeout=60_000)  # mid-path
+        time.sleep(0.2)
+        page.screenshot(path=str(shot))
+        page.click("#btn-end")
+        page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)
+        assert _get(f"{base}/runs/{run_id}")["status"] == "stopped"
+        page.click("#btn-rerun")  # the same scenario again, a new run
+        page.wait_for_function(
+            "(old) => { const r = window.shipsimViewer.state.run; return r.id !== old && r.status === 'running'; }",
+            arg=run_id, timeout=60_000,
+        )
+        rerun_id = page.text_content("#p-run")
+        assert _get(f"{base}/runs/{rerun_id}")["scenario"]["waypoints"][1]["x"] == after["x"]
+        page.click("#btn-end")
+        page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)
+        assert not errors, errors
+        assert not blocked, blocked  # the page asked for nothing outside this server
     assert shot.stat().st_size > 10_000
 
 
@@ -145,50 +155,40 @@ def test_viewer_upload_and_map_mode_offline(tmp_path: Path, chromium: Path) -> N
     from shipsim.resources import resolve
 
     settings = ServerSettings(port=0, data_dir=tmp_path / "data", pace=200.0)
-    with serve_in_thread(settings) as base, sync_api.sync_playwright() as pw:
-        browser = _launch(pw, chromium, tmp_path / "chromium-profile")
-        try:
-            page = browser.pages[0] if browser.pages else browser.new_page()
-            blocked: list[str] = []
-            _loopback_only(page, blocked)
-            errors: list[str] = []
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(base + "/", wait_until="load")
-            page.wait_for_selector("body[data-ready='1']", timeout=30_000)
-            page.set_input_files("#upload", str(resolve("cases", "case08")))
-            page.wait_for_function("(window.shipsimViewer.state.scenario || {}).name === 'case08'")
-            assert page.eval_on_selector("#case-select", "e => e.value") == ""
-            if page.is_enabled("#map-toggle"):  # leaflet copied in by `make web`
-                page.check("#map-toggle")
-                page.wait_for_selector("#map.on .leaflet-tile-pane", state="attached", timeout=10_000)
-            page.click("#btn-start")
-            page.wait_for_function("window.shipsimViewer.state.stateCount >= 3", timeout=60_000)
-            wp = page.evaluate("window.shipsimViewer.waypointScreen(1)")
-            assert 0 < wp[0] < 1400 and 0 < wp[1] < 860  # the scene is placed inside the view
-            page.click("#btn-end")
-            page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)
-            page.screenshot(path=str(ARTIFACTS / "viewer_upload_map.png"))
-            # the monograph's flow from an HTTP client: the viewer shows the run GET /start starts, as Venus did
-            from test_web_api import FIG34, FIG35
+    with (serve_in_thread(settings) as base, sync_api.sync_playwright() as pw,
+          _open_viewer(pw, chromium, tmp_path / "chromium-profile", base) as (page, errors, blocked)):
+        page.set_input_files("#upload", str(resolve("cases", "case08")))
+        page.wait_for_function("(window.shipsimViewer.state.scenario || {}).name === 'case08'")
+        assert page.eval_on_selector("#case-select", "e => e.value") == ""
+        if page.is_enabled("#map-toggle"):  # leaflet copied in by `make web`
+            page.check("#map-toggle")
+            page.wait_for_selector("#map.on .leaflet-tile-pane", state="attached", timeout=10_000)
+        page.click("#btn-start")
+        page.wait_for_function("window.shipsimViewer.state.stateCount >= 3", timeout=60_000)
+        wp = page.evaluate("window.shipsimViewer.waypointScreen(1)")
+        assert 0 < wp[0] < 1400 and 0 < wp[1] < 860  # the scene is placed inside the view
+        page.click("#btn-end")
+        page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)
+        page.screenshot(path=str(ARTIFACTS / "viewer_upload_map.png"))
+        # the monograph's flow from an HTTP client: the viewer shows the run GET /start starts, as Venus did
+        from test_web_api import FIG34, FIG35
 
-            _post(f"{base}/initialCondition", FIG34)
-            _post(f"{base}/waypoints", FIG35)
-            started = _get(f"{base}/start")["run_id"]
-            page.wait_for_function(
-                "(id) => { const r = window.shipsimViewer.state.run; return r.id === id && r.status === 'running'; }",
-                arg=started, timeout=30_000,
-            )
-            assert page.evaluate("window.shipsimViewer.state.scenario.waypoints.length") == 5
-            assert _get(f"{base}/end") == {"success": True, "ended": [started]}
-            page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)
-            if (STATIC / "vendor" / "swagger-ui").is_dir():  # the OpenAPI pages render from local assets
-                page.goto(base + "/docs", wait_until="load")
-                page.wait_for_selector(".opblock-summary-path", timeout=30_000)
-                assert "/initialCondition" in (page.text_content(".swagger-ui") or "")
-            assert not errors, errors
-            assert all("tile.openstreetmap.org" in u for u in blocked), blocked  # only tiles left the page
-        finally:
-            browser.close()
+        _post(f"{base}/initialCondition", FIG34)
+        _post(f"{base}/waypoints", FIG35)
+        started = _get(f"{base}/start")["run_id"]
+        page.wait_for_function(
+            "(id) => { const r = window.shipsimViewer.state.run; return r.id === id && r.status === 'running'; }",
+            arg=started, timeout=30_000,
+        )
+        assert page.evaluate("window.shipsimViewer.state.scenario.waypoints.length") == 5
+        assert _get(f"{base}/end") == {"success": True, "ended": [started]}
+        page.wait_for_function("window.shipsimViewer.state.run.status === 'stopped'", timeout=30_000)
+        if (STATIC / "vendor" / "swagger-ui").is_dir():  # the OpenAPI pages render from local assets
+            page.goto(base + "/docs", wait_until="load")
+            page.wait_for_selector(".opblock-summary-path", timeout=30_000)
+            assert "/initialCondition" in (page.text_content(".swagger-ui") or "")
+        assert not errors, errors
+        assert all("tile.openstreetmap.org" in u for u in blocked), blocked  # only tiles left the page
 
 
 _CANVAS_FITS = """() => {
@@ -233,15 +233,7 @@ def test_viewer_shows_a_finished_study(tmp_path: Path, chromium: Path) -> None:
     with serve_in_thread(settings) as base, sync_api.sync_playwright() as pw:
         sid = _post(f"{base}/studies", {"study": SHORT_STUDY, "workers": 1})["id"]
         st = wait_study(lambda p: _get(base + p), sid, until=("finished",))
-        browser = _launch(pw, chromium, tmp_path / "chromium-profile")
-        try:
-            page = browser.pages[0] if browser.pages else browser.new_page()
-            blocked: list[str] = []
-            _loopback_only(page, blocked)
-            errors: list[str] = []
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(base + "/", wait_until="load")
-            page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+        with _open_viewer(pw, chromium, tmp_path / "chromium-profile", base) as (page, errors, blocked):
             page.wait_for_selector(f"#study-select option[value='{sid}']", state="attached", timeout=10_000)
             page.select_option("#study-select", sid)
             page.wait_for_function(
@@ -266,8 +258,6 @@ def test_viewer_shows_a_finished_study(tmp_path: Path, chromium: Path) -> None:
             assert page.is_visible("#panel") and page.eval_on_selector("#study-select", "e => e.value") == ""
             assert not errors, errors
             assert not blocked, blocked
-        finally:
-            browser.close()
     assert shot.stat().st_size > 10_000
 
 
@@ -285,15 +275,7 @@ def test_viewer_stops_and_deletes_a_study(tmp_path: Path, chromium: Path) -> Non
     with serve_in_thread(settings) as base, sync_api.sync_playwright() as pw:
         sid = _post(f"{base}/studies", {"study": {**SHORT_STUDY, "runs": 400}, "workers": 1})["id"]
         wait_study(lambda p: _get(base + p), sid, until=("running",), stored=1)
-        browser = _launch(pw, chromium, tmp_path / "chromium-profile")
-        try:
-            page = browser.pages[0] if browser.pages else browser.new_page()
-            blocked: list[str] = []
-            _loopback_only(page, blocked)
-            errors: list[str] = []
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(base + "/", wait_until="load")
-            page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+        with _open_viewer(pw, chromium, tmp_path / "chromium-profile", base) as (page, errors, blocked):
             page.wait_for_selector(f"#study-select option[value='{sid}']", state="attached", timeout=10_000)
             page.select_option("#study-select", sid)
             page.wait_for_function("!document.getElementById('btn-study-stop').disabled", timeout=10_000)
@@ -311,5 +293,3 @@ def test_viewer_stops_and_deletes_a_study(tmp_path: Path, chromium: Path) -> Non
             assert gone.value.code == 404 and _get(f"{base}/studies") == []
             assert not errors, errors
             assert not blocked, blocked
-        finally:
-            browser.close()

@@ -21,6 +21,7 @@ import pandas as pd
 import pytest
 from fastapi.testclient import TestClient
 
+from procs import session_members
 from shipsim.web import ServerSettings, create_app
 
 SHORT_STUDY: dict[str, Any] = {
@@ -271,21 +272,6 @@ def test_a_server_stop_leaves_the_running_study_interrupted_and_the_queue_too(tm
         assert c.get(f"/studies/{running}/geometry").status_code == 404
 
 
-def _session_members(sid: int) -> list[int]:
-    """Pids of live (not zombie) processes of session ``sid`` (Linux /proc): a study process and its pool."""
-    out = []
-    for proc in Path("/proc").iterdir():
-        if not proc.name.isdigit():
-            continue
-        try:
-            fields = (proc / "stat").read_text().rsplit(")", 1)[1].split()
-        except (OSError, IndexError):
-            continue
-        if fields[0] != "Z" and int(fields[3]) == sid:  # state, ppid, pgrp, session
-            out.append(int(proc.name))
-    return out
-
-
 def test_a_study_is_stopped_and_deleted_on_the_server(tmp_path: Path) -> None:
     """POST /studies/{id}/stop: a running study ends 'stopped' with its stored runs kept and no process left, a
     queued one leaves the queue 'stopped' with nothing stored; a second stop is 409; DELETE removes a stopped
@@ -297,7 +283,7 @@ def test_a_study_is_stopped_and_deleted_on_the_server(tmp_path: Path) -> None:
         wait_study(lambda p: c.get(p).json(), running, until=("running",), stored=1)
         job = c.app.state.ctx.studies._current  # type: ignore[attr-defined]
         sid = job.proc.pid  # the study process leads a session of its own; its pool workers are in it
-        assert len(_session_members(sid)) >= 2  # the study process and at least one pool worker
+        assert len(session_members(sid)) >= 2  # the study process and at least one pool worker
         assert c.delete(f"/studies/{running}").status_code == 409  # active: stop it first
         assert c.delete(f"/studies/{queued}").status_code == 409
         st = c.post(f"/studies/{queued}/stop")
@@ -307,7 +293,7 @@ def test_a_study_is_stopped_and_deleted_on_the_server(tmp_path: Path) -> None:
         st = st.json()
         assert st["status"] == "stopped" and 1 <= st["stored"] < 400 and "resume" in st["error"]
         folder = data / "studies" / running
-        assert _session_members(sid) == []  # the study process and its pool are gone
+        assert session_members(sid) == []  # the study process and its pool are gone
         assert c.post(f"/studies/{running}/stop").status_code == 409  # nothing to stop any more
         assert c.post("/studies/nosuchstudy/stop").status_code == 404
         assert c.delete("/studies/nosuchstudy").status_code == 404

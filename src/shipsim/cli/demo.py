@@ -60,7 +60,7 @@ def _demo_study() -> None:
     from pathlib import Path
 
     from shipsim.cli.run import _out_console
-    from shipsim.cli.study import print_summary
+    from shipsim.cli.study import _fmt, print_summary
     from shipsim.studies import load_study
     from shipsim.studies.execute import run_study
 
@@ -69,8 +69,7 @@ def _demo_study() -> None:
     for profile, folder in (("robust", Path(DEMO_STUDY_DIR)), ("monograph", Path(DEMO_STUDY_DIR + "_monograph"))):
         shutil.rmtree(folder, ignore_errors=True)
         typer.echo(f"demo_channel, {DEMO_STUDY_RUNS} runs, autopilot {profile}:")
-        summary = run_study(study.model_copy(update={"autopilot": profile}), runs=DEMO_STUDY_RUNS, out=folder,
-                            progress=True)
+        summary = run_study(study.with_autopilot(profile), runs=DEMO_STUDY_RUNS, out=folder, progress=True)
         docs[profile] = summary.to_json()
         if profile == "robust":
             print_summary(docs[profile])
@@ -79,20 +78,15 @@ def _demo_study() -> None:
     for profile in docs:
         t.add_column(profile, justify="right")
 
-    def pct(doc: dict, key: str) -> str:
-        v = doc.get(key)
-        return "-" if v is None else f"{100 * v:.1f} %"
+    def pct(v: float | None) -> str:
+        return _fmt(None if v is None else 100.0 * v, 1, " %")
 
-    def metres(doc: dict, key: str) -> str:
-        v = doc.get(key)
-        return "-" if v is None else f"{v:.0f} m"
-
-    rows = [("bank contact probability", lambda d: pct(d, "bank_contact_probability")),
-            ("simulated width, 95 % envelope (widest bin)", lambda d: metres(d, "max_width_p95_m")),
-            ("simulated width, 99 % envelope (widest bin)", lambda d: metres(d, "max_width_p99_m")),
-            ("PIANC 2014 concept width", lambda d: metres(d, "pianc_width_m")),
-            ("runs with a limit cycle", lambda d: str(d.get("limit_cycle_runs", "-"))),
-            ("runs over 115 % of the set speed", lambda d: str(d.get("overspeed_runs", "-")))]
-    for name, f in rows:
-        t.add_row(name, *(f(d) for d in docs.values()))
+    rows = [("bank contact probability", "bank_contact_probability", pct),
+            ("simulated width, 95 % envelope (widest bin)", "max_width_p95_m", lambda v: _fmt(v, 0, " m")),
+            ("simulated width, 99 % envelope (widest bin)", "max_width_p99_m", lambda v: _fmt(v, 0, " m")),
+            ("PIANC 2014 concept width", "pianc_width_m", lambda v: _fmt(v, 0, " m")),
+            ("runs with a limit cycle", "limit_cycle_runs", _fmt),
+            ("runs over 115 % of the set speed", "overspeed_runs", _fmt)]
+    for name, key, f in rows:
+        t.add_row(name, *(f(d.get(key)) for d in docs.values()))
     _out_console().print(t)

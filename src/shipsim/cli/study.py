@@ -13,16 +13,13 @@ import json
 import math
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import Annotated, Any
 
 import typer
 from rich.table import Table
 
 from shipsim.cli.output import fail, warn_once
 from shipsim.errors import ShipsimError
-
-if TYPE_CHECKING:
-    from shipsim.studies.config import Study
 
 
 def register(app: typer.Typer) -> None:
@@ -58,9 +55,7 @@ def register(app: typer.Typer) -> None:
         from shipsim.studies.execute import run_one, run_study
 
         try:
-            study = load_study(file)
-            if autopilot is not None:
-                study = with_autopilot(study, autopilot)
+            study = load_study(file).with_autopilot(autopilot)
             if only is not None:
                 outcome = run_one(study, only, runs=runs)
                 summary_one = {**outcome.summary(), "warnings": list(outcome.warnings)}
@@ -81,14 +76,6 @@ def register(app: typer.Typer) -> None:
             sys.stdout.write(json.dumps(doc) + "\n")
             return
         print_summary(doc)
-
-
-def with_autopilot(study: Study, autopilot: str) -> Study:
-    """``study`` sailed by the autopilot profile ``autopilot`` (validated: a bad name is a ConfigError naming
-    the allowed ones)."""
-    from shipsim.studies.config import study_from_dict
-
-    return study_from_dict({**study.model_dump(), "autopilot": autopilot}, f"--autopilot {autopilot}")
 
 
 def _fmt(v: Any, nd: int = 0, unit: str = "") -> str:

@@ -13,7 +13,6 @@ import math
 import os
 from typing import Annotated, Literal
 
-import numpy as np
 from pydantic import Field, field_validator, model_validator
 
 from shipsim.conventions import G, from_deg_to_toward_rad, toward_deg_to_rad
@@ -95,9 +94,9 @@ def bank_geometry_problem(centreline: list[list[float]], width: float) -> str | 
     that touch end to end (two of its pieces collinear, as where a bypass returns to the line of an earlier leg);
     they are merged first.  The channel is refused when the centreline crosses itself, when a merged bank line is
     still in parts (GEOS cuts out what comes within half the width of the centreline: another stretch of the
-    channel overlaps it) or is not one simple line (a bend too sharp for the width), or when a point of a bank line
-    lies nearer the centreline than half the width (two stretches overlapping, a check that does not rely on how
-    GEOS trims)."""
+    channel overlaps it) or is not one simple line (a bend too sharp for the width).  (GEOS builds an offset curve
+    from the buffer's boundary, so what is left of a bank line is never nearer the centreline than half the
+    width: a cut is how an overlap shows.)"""
     import shapely
 
     line = shapely.LineString(centreline)
@@ -116,13 +115,6 @@ def bank_geometry_problem(centreline: list[list[float]], width: float) -> str | 
         if edge.is_empty or edge.geom_type != "LineString" or not edge.is_simple:
             return (f"the {side} bank line (centreline offset by width/2 = {half:g} m) crosses itself: a bend is too "
                     "sharp for this width")
-        pts = shapely.get_coordinates(shapely.segmentize(edge, max(half / 10.0, 1.0)))
-        dist = shapely.distance(shapely.points(pts), line)
-        k = int(np.argmin(dist))
-        if dist[k] < half * (1.0 - 1e-6) - 1e-6:
-            return (f"the {side} bank line comes within {dist[k]:.1f} m of the centreline at ({pts[k, 0]:.0f}, "
-                    f"{pts[k, 1]:.0f}), less than width/2 = {half:g} m: two stretches of the channel overlap there "
-                    "(legs closer together than the width)")
     return None
 
 

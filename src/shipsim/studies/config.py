@@ -233,6 +233,14 @@ class Study(StrictModel):
             return self
         return study_from_dict({**self.model_dump(mode="json"), "runs": runs}, f"study {self.name!r} with --runs")
 
+    def with_autopilot(self, autopilot: str | None) -> Study:
+        """The same study sailed by another autopilot profile (validated: a bad name is a ConfigError naming the
+        allowed ones)."""
+        if autopilot is None:
+            return self
+        return study_from_dict({**self.model_dump(mode="json"), "autopilot": autopilot},
+                               f"study {self.name!r} with --autopilot")
+
 
 def study_from_dict(data: dict[str, Any], source: str = "<dict>") -> Study:
     """Validate a mapping into a :class:`Study`; :class:`~shipsim.errors.ConfigError` names each bad field."""

@@ -480,9 +480,7 @@ def path_step(p: PathKernelParams, s: Record, x: float, y: float, theta: float, 
         b_now = math.atan2(v, u) if U > 0.5 else 0.0
         if not s.initialised:
             s.beta = b_now
-        # the measured crab angle, kept as a state updated by its wrapped change (the same float operations as the
-        # low-pass with time constant 0 this was, so results stay bit for bit)
-        s.beta += wrap_pi(b_now - s.beta) * (p.dt / (0.0 + p.dt))
+        s.beta += wrap_pi(b_now - s.beta)  # the measured crab angle, unwrapped across +-pi as a state
         beta = s.beta
     s.initialised = True
     approach = math.atan(z_lead / delta)

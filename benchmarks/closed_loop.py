@@ -15,10 +15,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import time
 
+import numpy as np
+
 from baseline import scalar_baseline
-from shipsim.run import LiveRun
+from shipsim.run import LiveRun, build_blocks
 from shipsim.scenario import Scenario, load_scenario, with_autopilot
 
 
@@ -33,6 +37,29 @@ def loop_rate(sc: Scenario, repeats: int = 3) -> float:
     return best
 
 
+def open_loop_rate(sc: Scenario, rudder: np.ndarray, propeller: np.ndarray) -> float:
+    """Steps/s of ``Simulator.run`` (the public open loop) of the scenario's ship from its initial state in its
+    environment (the same wave components, seed for seed), over the given command series."""
+    sim = build_blocks(sc).simulator
+    t0 = time.perf_counter()
+    sim.run(rudder, propeller)
+    return rudder.size / (time.perf_counter() - t0)
+
+
+def loop_over_open_loop(sc: Scenario, rounds: int = 3) -> tuple[float, float]:
+    """(closed-loop steps/s, open-loop steps/s), each the best of ``rounds`` interleaved rounds: the compiled
+    closed loop of ``sc`` and ``Simulator.run`` over the commands that loop gave (so both sail the same track)."""
+    ts = LiveRun(sc).run().timeseries
+    rudder = np.ascontiguousarray(ts["rudder_cmd"].to_numpy()[:-1], dtype=np.float64)
+    propeller = np.ascontiguousarray(ts["propeller_cmd"].to_numpy()[:-1], dtype=np.float64)
+    open_loop_rate(sc, rudder[:10], propeller[:10])  # compile or load the cache
+    closed, opened = 0.0, 0.0
+    for _ in range(rounds):
+        closed = max(closed, loop_rate(sc, 1))
+        opened = max(opened, open_loop_rate(sc, rudder, propeller))
+    return closed, opened
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--repeats", type=int, default=20)
@@ -40,6 +67,8 @@ def main() -> None:
     ap.add_argument("--autopilot", choices=("monograph", "robust"), default=None,
                     help="autopilot profile (default: the case's)")
     args = ap.parse_args()
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # one core, as the goals are stated
     sc = with_autopilot(load_scenario(args.case), args.autopilot)
     LiveRun(sc).run()  # compile / load the cache
     best = float("inf")
@@ -75,6 +104,11 @@ def main() -> None:
               f"ratio {this / ref:.2f}")
         extra = {"loop_best_steps_per_s": round(this), "monograph_loop_steps_per_s": round(ref),
                  "loop_ratio_to_monograph": this / ref}
+    closed, opened = loop_over_open_loop(sc)
+    print(f"loop alone over the open loop (Simulator.run, same ship, environment and commands), best of 3 "
+          f"interleaved: {closed:,.0f} / {opened:,.0f} steps/s = {closed / opened:.3f}")
+    extra["open_loop_steps_per_s"] = round(opened)
+    extra["ratio_to_open_loop"] = closed / opened if math.isfinite(closed / opened) else None
     print(json.dumps({
         "benchmark": "closed_loop", "case": args.case, "autopilot": sc.autopilot.profile,
         "steps_per_s": round(per_run_rate),

@@ -212,10 +212,10 @@ class LoopAutopilot(NamedTuple):
     state: AutopilotState | RobustAutopilotState
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def closed_loop(
     k0: int, n: int, n_total: int, hist: np.ndarray, sim: LoopSimulator, autopilot: LoopAutopilot,
-    noise: np.ndarray, metrics: MetricParams,
+    noise: np.ndarray, metrics: MetricParams, scratch: np.ndarray,
 ) -> tuple[int, int]:
     """Steps ``k0 .. k0+n-1`` of the closed loop (see the module docstring), writing rows of ``hist`` (records
     of :data:`shipsim.signals.ROW_DTYPE`).
@@ -225,9 +225,9 @@ def closed_loop(
     so far, status code: ``CODES.running``, ``finished``, ``out_of_bounds``, ``diverged`` or ``grounded``).
     """
     m = MOTION
-    true6 = np.empty(NMOTION)
-    sensed6 = np.empty(NMOTION)
-    filt6 = np.empty(NMOTION)
+    true6 = scratch[0]
+    sensed6 = scratch[1]
+    filt6 = scratch[2]
     vp = sim.plant.vessel
     ep = sim.plant.environment
     ship = sim.state
@@ -329,6 +329,7 @@ class LiveRun:
         self.hull = self.blocks.hull
         self.n_max = scenario.max_rows
         self._hist = nan_rows(self.n_max)
+        self._scratch = np.empty((3, NMOTION))  # the loop's true, sensed and filtered motion vectors
         self._k = 0
         self._status = RunStatus.RUNNING
         self._message = ""
@@ -365,7 +366,7 @@ class LiveRun:
         noise = self.autopilot.sensor.rng.standard_normal((m, NMOTION))
         sim = LoopSimulator(self.simulator.params, self.simulator.lf_record, self.scenario.dt)
         ap = LoopAutopilot(self.autopilot.kernel_params(), self.autopilot.kernel_state())
-        k, code = closed_loop(self._k, m, self.n_max, self._hist, sim, ap, noise, self._metrics)
+        k, code = closed_loop(self._k, m, self.n_max, self._hist, sim, ap, noise, self._metrics, self._scratch)
         advanced = int(k) - self._k  # state advances once per row, except after the row that ends the run
         self._k = int(k)
         status = RunStatus.from_code(code)

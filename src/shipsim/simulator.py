@@ -6,6 +6,11 @@ Kernels (``numba.njit(cache=True)``, no allocation), shared by every caller:
 * :func:`observe` — the REPORTED pose and velocities: LF state plus first-order wave-frequency motion;
 * :func:`simulate` — an open-loop run over command arrays (manoeuvres, benchmark).
 
+:func:`advance` and :func:`simulate` are compiled without numba's reference counting (``_nrt=False``): they
+allocate nothing, and the atomic counts of the parameter records' arrays (the wave components, the bank
+segments), taken each time a record was bound in an inlined right-hand side, were a third of a step
+(``benchmarks/bare_mmg.py`` measures the loop against the same physics written bare).
+
 The state is a :data:`shipsim.state.STATE_DTYPE` record (interface frame).  The parameters are two named
 records: ``vp`` (:class:`~shipsim.vessel.params.VesselParams`) and ``ep``
 (:class:`~shipsim.environment.params.EnvironmentParams`, which holds the wave components), bundled as
@@ -30,6 +35,7 @@ import numba
 import numpy as np
 
 from shipsim.conventions import (
+    TWO_PI,
     interface_body_to_model,
     interface_rudder_to_model,
     model_body_to_interface,
@@ -161,7 +167,7 @@ def grounded(theta: float, u: float, v: float, vp: VesselParams, ep: Environment
     return squat_state(c_th, s_th, u, v, vp, ep)[2] <= 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def advance(state: Record, dt: float, rudder_cmd: float, propeller_cmd: float, vp: VesselParams,
             ep: EnvironmentParams) -> int:
     """Advance the LF ``state`` record (:data:`~shipsim.state.STATE_DTYPE`) in place by one RK4 step of ``dt`` s.
@@ -180,7 +186,7 @@ def advance(state: Record, dt: float, rudder_cmd: float, propeller_cmd: float, v
     r0 = state.r
     d0 = state.rudder
     n0 = state.propeller
-    if not (math.isfinite(rudder_cmd) and math.isfinite(propeller_cmd)):
+    if not math.isfinite(rudder_cmd * 0.0 + propeller_cmd * 0.0):  # 0 for finite commands, NaN otherwise
         return CODES.diverged
     act = vp.actuators
     dmax = act.delta_max
@@ -209,17 +215,16 @@ def advance(state: Record, dt: float, rudder_cmd: float, propeller_cmd: float, v
     u1 = u0 + s * (k1u + 2.0 * k2u + 2.0 * k3u + k4u)
     v1 = v0 + s * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
     r1 = r0 + s * (k1r + 2.0 * k2r + 2.0 * k3r + k4r)
-    if not (math.isfinite(x1) and math.isfinite(y1) and math.isfinite(th1) and math.isfinite(u1)
-            and math.isfinite(v1) and math.isfinite(r1)):
-        return CODES.diverged
+    # NaN or infinity anywhere, or a runaway speed or yaw rate (a NaN fails every comparison; the position and
+    # heading, sums of finite velocities from a finite state, are finite unless those are not)
     ulim = vp.u_limit
-    if abs(u1) > ulim or abs(v1) > ulim or abs(r1) > vp.r_limit:
+    if not (abs(u1) <= ulim and abs(v1) <= ulim and abs(r1) <= vp.r_limit and math.isfinite(x1 + y1 + th1)):
         return CODES.diverged
     if u1 * u1 + v1 * v1 >= vp.squat.screen_sq and grounded(th1, u1, v1, vp, ep):  # never in deep water
         return CODES.grounded
     state.x = x1
     state.y = y1
-    state.theta = wrap_2pi(th1)
+    state.theta = th1 if 0.0 <= th1 < TWO_PI else wrap_2pi(th1)  # wrap_2pi is the identity on [0, 2 pi)
     state.u = u1
     state.v = v1
     state.r = r1
@@ -244,7 +249,7 @@ def observe(state: Record, t: float, vp: VesselParams, ep: EnvironmentParams, ou
     if ep.waves.omega.shape[0] == 0:
         out[MOTION.x] = x
         out[MOTION.y] = y
-        out[MOTION.theta] = wrap_2pi(th)
+        out[MOTION.theta] = th if 0.0 <= th < TWO_PI else wrap_2pi(th)  # the state's yaw is wrapped already
         out[MOTION.u] = u
         out[MOTION.v] = v
         out[MOTION.r] = r
@@ -274,7 +279,7 @@ def copy_state(src: Record, dst: Record) -> None:
     dst.propeller = src.propeller
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def simulate(
     state: Record, t0: float, dt: float, rudder_cmds: np.ndarray, propeller_cmds: np.ndarray,
     vp: VesselParams, ep: EnvironmentParams, lf_out: np.ndarray, obs_out: np.ndarray,
@@ -573,10 +578,13 @@ class Simulator:
             raise InputError("rudder_cmds and propeller_cmds must be finite")
         if self._status is not RunStatus.RUNNING:
             raise SimulationDivergedError(f"the run has stopped ({self._status.value}); call reset() first")
-        lf = np.full((rc.size + 1, len(STATE_FIELDS)), np.nan).view(STATE_DTYPE)[:, 0]
-        obs = np.full((rc.size + 1, NMOTION), np.nan)
+        lf = np.empty((rc.size + 1, len(STATE_FIELDS))).view(STATE_DTYPE)[:, 0]
+        obs = np.empty((rc.size + 1, NMOTION))
         done, code = simulate(self._state[0], self._time, self.dt, rc, pc, self.params.vessel,
                               self.params.environment, lf, obs)
+        if done < rc.size:  # the rows the run did not reach
+            lf[done + 1:] = np.nan
+            obs[done + 1:] = np.nan
         self._steps += done
         self._time = self._t0 + self._steps * self.dt
         self._status = RunStatus.from_code(code)

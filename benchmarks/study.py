@@ -11,6 +11,10 @@ the 2-worker study), ``parallel_efficiency`` = time_1 / (2 x time_2), ``overhead
 simulated steps per second over the single-run closed loop's (what storage, statistics and the report cost
 beside the simulation; ``overhead_ratio_2_workers`` is the same per worker of the 2-worker study), and
 ``baseline_steps_per_s``.  Goals (issue 10): parallel_efficiency >= 0.85, overhead_ratio >= 0.8.
+``ratio_to_compute_run`` (and ``_2_workers``, per worker): the study's steps per second over the bare
+``compute_run`` loop's (the same runs computed in this process, stored nowhere): what the pool, the storage, the
+statistics and the report cost (goal, issue 21: >= 0.85 per worker of the 2-worker study).  ``--timeseries``
+stores each run's series as ``shipsim study --timeseries`` does (default ``compact``).
 
 ``identification_s``: the robust pilot's ship models of the study (one per condition's vessel, depth and set
 speed, :func:`shipsim.run.pilot_model`), identified from a cold cache in this process, as each worker does once;
@@ -26,6 +30,7 @@ import argparse
 import json
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 from baseline import scalar_baseline
@@ -33,7 +38,9 @@ from shipsim import identification
 from shipsim.run import LiveRun, pilot_model
 from shipsim.studies import load_study
 from shipsim.studies.execute import run_study
+from shipsim.studies.outcome import compute_run
 from shipsim.studies.plan import run_scenario
+from shipsim.vessel.shallow import ConfinedWaterWarning
 
 
 def single_run_rate(study, runs: int) -> float:
@@ -51,6 +58,18 @@ def single_run_rate(study, runs: int) -> float:
     return steps / wall
 
 
+def compute_run_rate(study, runs: int) -> float:
+    """Steps per second of the bare ``compute_run`` loop over the study's first ``runs`` runs: each run's closed
+    loop, metrics, swept path per bin and decimated track, in this process, stored nowhere (what a study's worker
+    computes, without the pool, the storage, the statistics or the report)."""
+    compute_run(study, 0)  # compile / load the cache
+    steps = 0
+    t0 = time.perf_counter()
+    for i in range(runs):
+        steps += int(compute_run(study, i).metrics["steps"])
+    return steps / (time.perf_counter() - t0)
+
+
 def identification_time(study, runs: int) -> tuple[float, int]:
     """(s, models): the robust pilot's ship models of the study's first ``runs`` scenarios, from a cold cache."""
     scenarios = [run_scenario(study, i)[0] for i in range(runs)]
@@ -63,7 +82,7 @@ def identification_time(study, runs: int) -> tuple[float, int]:
     return time.perf_counter() - t0, len(keys)
 
 
-def timed_study(study, runs: int, workers: int, folder: Path, timeseries: bool = True) -> tuple[float, int, int]:
+def timed_study(study, runs: int, workers: int, folder: Path, timeseries: str = "compact") -> tuple[float, int, int]:
     """(wall s, simulated steps, completed runs) of the whole study on ``workers`` processes."""
     t0 = time.perf_counter()
     summary = run_study(study, runs=runs, workers=workers, out=folder, progress=False, timeseries=timeseries)
@@ -77,34 +96,43 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=500)
     ap.add_argument("--study", default="demo_channel")
     ap.add_argument("--reference-runs", type=int, default=20, help="scenarios of the single-run reference")
-    ap.add_argument("--no-timeseries", action="store_true", help="store no run's whole time series (as "
+    ap.add_argument("--no-timeseries", action="store_true", help="store no run's time series (as "
                     "shipsim study --no-timeseries)")
+    ap.add_argument("--timeseries", choices=["compact", "full", "none"], default="compact",
+                    help="how each run's time series is stored (as shipsim study --timeseries)")
     ap.add_argument("--autopilot", choices=["monograph", "robust"], default=None,
                     help="sail the study with this profile (default: the study file's)")
     args = ap.parse_args()
     study = load_study(args.study)
     study = study.with_autopilot(args.autopilot)
     baseline = scalar_baseline()
-    single = single_run_rate(study, min(args.reference_runs, args.runs))
+    with warnings.catch_warnings():  # a study's range warnings are counted in its summary, not printed per run
+        warnings.simplefilter("ignore", ConfinedWaterWarning)
+        single = single_run_rate(study, min(args.reference_runs, args.runs))
+        bare = compute_run_rate(study, min(args.reference_runs, args.runs))
     print(f"single-run closed loop: {single:,.0f} steps/s (setup and result included)")
+    print(f"bare compute_run loop: {bare:,.0f} steps/s (closed loop, metrics, swept path, track; nothing stored)")
+    mode = "none" if args.no_timeseries else args.timeseries
     with tempfile.TemporaryDirectory(prefix="shipsim-bench-study-") as tmp:
         # untimed: start the pool's forkserver (it imports the study code once per process), so that neither
         # timed study pays for it
         run_study(study, runs=2, workers=2, out=Path(tmp) / "warm", progress=False, report=False)
-        t1, steps1, done1 = timed_study(study, args.runs, 1, Path(tmp) / "w1", not args.no_timeseries)
+        t1, steps1, done1 = timed_study(study, args.runs, 1, Path(tmp) / "w1", mode)
         print(f"1 worker:  {done1} runs, {steps1:,} steps in {t1:.2f} s = {steps1 / t1:,.0f} steps/s")
-        t2, steps2, done2 = timed_study(study, args.runs, 2, Path(tmp) / "w2", not args.no_timeseries)
+        t2, steps2, done2 = timed_study(study, args.runs, 2, Path(tmp) / "w2", mode)
         print(f"2 workers: {done2} runs, {steps2:,} steps in {t2:.2f} s = {steps2 / t2 / 2:,.0f} steps/s per worker")
     assert steps1 == steps2, "the same study gave other runs on 2 workers"
     ident_s, models = identification_time(study, args.runs)
     print(f"identification: {models} ship models in {ident_s:.3f} s from a cold cache = {ident_s / t1:.4f} of the "
           "1-worker study")
     print(json.dumps({
-        "benchmark": "study", "study": study.name, "runs": args.runs, "timeseries": not args.no_timeseries,
+        "benchmark": "study", "study": study.name, "runs": args.runs, "timeseries": mode,
         "wall_s": round(t2, 3),
         "runs_per_s": round(done2 / t2, 2), "parallel_efficiency": round(t1 / (2.0 * t2), 3),
         "overhead_ratio": round(steps1 / t1 / single, 3),
         "overhead_ratio_2_workers": round(steps2 / t2 / 2 / single, 3),
+        "ratio_to_compute_run": round(steps1 / t1 / bare, 3),
+        "ratio_to_compute_run_2_workers": round(steps2 / t2 / 2 / bare, 3), "compute_run_steps_per_s": round(bare),
         "wall_1_worker_s": round(t1, 3), "steps": steps2, "single_run_steps_per_s": round(single),
         "baseline_steps_per_s": round(baseline), "ratio_to_baseline": round(steps1 / t1 / baseline, 4),
         "autopilot": study.autopilot, "identification_s": round(ident_s, 4), "identification_models": models,

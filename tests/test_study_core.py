@@ -345,3 +345,29 @@ def test_a_bad_environment_table_names_its_own_field_not_the_name_branch() -> No
     with pytest.raises(ConfigError) as exc:
         scenario_from_dict(bad, "bad")
     assert "environment.banks" in str(exc.value) and "environment.str" not in str(exc.value)
+
+
+@pytest.mark.slow
+def test_a_compact_time_series_keeps_the_navigation_columns_as_float32(tmp_path):
+    """``--timeseries compact`` (issue 21): the navigation columns, every step, float32 but the time; ``full``
+    every column as computed; the metrics and bins do not depend on the form (they come from memory)."""
+    from shipsim.studies.outcome import COMPACT_COLUMNS
+
+    s = _study(runs=1)
+    o = compute_run(s, 0)
+    o.write(tmp_path / "c", "compact")
+    o.write(tmp_path / "f", "full")
+    o.write(tmp_path / "n", "none")
+    c = RunOutcome.read(tmp_path / "c", 0, timeseries=True)
+    f = RunOutcome.read(tmp_path / "f", 0, timeseries=True)
+    assert list(c.timeseries.columns) == [k for k in COMPACT_COLUMNS if k in o.timeseries.columns]
+    assert c.timeseries["time"].dtype == np.float64 and c.timeseries["x"].dtype == np.float32
+    assert c.timeseries["waypoint"].dtype == o.timeseries["waypoint"].dtype
+    for col in ("x", "y", "theta", "rudder_cmd", "cte_path"):
+        np.testing.assert_array_equal(c.timeseries[col].to_numpy(), o.timeseries[col].to_numpy(np.float32))
+    assert np.abs(c.timeseries["x"].to_numpy(np.float64) - o.timeseries["x"].to_numpy()).max() < 1e-3  # < 1 mm
+    assert f.timeseries.equals(o.timeseries)
+    assert (tmp_path / "c" / "run_00000.parquet").stat().st_size < 0.5 * (tmp_path / "f" / "run_00000.parquet"
+                                                                            ).stat().st_size
+    assert not (tmp_path / "n" / "run_00000.parquet").exists()
+    assert c.summary() == f.summary() == o.summary() and c.bins.equals(f.bins)

@@ -47,8 +47,12 @@ def register(app: typer.Typer) -> None:
         autopilot: Annotated[str | None, typer.Option(
             "--autopilot", help="autopilot profile: monograph or robust (default: the study file's)")] = None,
         no_timeseries: Annotated[bool, typer.Option(
-            "--no-timeseries", help="store no run's whole time series (about 5 MB a run; the statistics, the "
-                                    "tracks and the report do not need them)")] = False,
+            "--no-timeseries", help="store no run's time series (as --timeseries none)")] = False,
+        timeseries: Annotated[str | None, typer.Option(
+            "--timeseries", help="how each run's time series is stored: compact (default: the navigation "
+                                 "columns as float32, about 1.3 MB a 30-minute run), full (every column, float64, "
+                                 "about 4.6 MB) or none (the statistics, tracks and report do not need it)")
+        ] = None,
     ) -> None:
         """Run a channel study: many runs, track envelopes, the width they need beside PIANC's, report.html."""
         from shipsim.studies.config import load_study
@@ -60,12 +64,12 @@ def register(app: typer.Typer) -> None:
                 outcome = run_one(study, only, runs=runs)
                 summary_one = {**outcome.summary(), "warnings": list(outcome.warnings)}
                 if out is not None:
-                    outcome.write(out)
+                    outcome.write(out, _timeseries_mode(timeseries, no_timeseries))
                     summary_one["out"] = str(out)
                 _print_one(summary_one, as_json)
                 return
             summary = run_study(study, runs=runs, workers=workers, dask=dask, out=out, resume=resume,
-                                progress=not as_json, timeseries=not no_timeseries)
+                                progress=not as_json, timeseries=_timeseries_mode(timeseries, no_timeseries))
         except ShipsimError as exc:
             raise fail(exc) from None
         except KeyboardInterrupt:
@@ -76,6 +80,14 @@ def register(app: typer.Typer) -> None:
             sys.stdout.write(json.dumps(doc) + "\n")
             return
         print_summary(doc)
+
+
+def _timeseries_mode(timeseries: str | None, no_timeseries: bool) -> str:
+    """The storage mode of ``--timeseries`` and ``--no-timeseries`` (the older spelling of ``--timeseries none``);
+    run_study checks the name."""
+    if no_timeseries and timeseries not in (None, "none"):
+        raise fail(f"--no-timeseries and --timeseries {timeseries} contradict each other")
+    return "none" if no_timeseries else (timeseries or "compact")
 
 
 def _fmt(v: Any, nd: int = 0, unit: str = "") -> str:

@@ -31,6 +31,7 @@ completed, with its status.  ``failed`` counts only runs that could not be compu
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import logging
@@ -50,7 +51,7 @@ from typing import Any
 from shipsim.errors import InputError, ShipsimError
 from shipsim.status import RunStatus
 from shipsim.studies.config import Study
-from shipsim.studies.outcome import RunOutcome, compute_run
+from shipsim.studies.outcome import TIMESERIES_MODES, RunOutcome, compute_run
 from shipsim.studies.stats import StudySummary, summarize
 from shipsim.studies.store import StudyFolder, default_folder, write_atomic
 
@@ -81,12 +82,12 @@ _WORKER: dict[str, Any] = {}
 """The pool worker's study, compute function and runs folder (set once by :func:`_init_pool_worker`)."""
 
 
-def _init_pool_worker(compute: ComputeRun, study: Study, runs_dir: str, parent_pid: int) -> None:
+def _init_pool_worker(compute: ComputeRun, study: Study, runs_dir: str, timeseries: str, parent_pid: int) -> None:
     """Initializer of a pool worker: keep what every task needs, and exit when the study's process is gone
     (a study killed by SIGKILL leaves no orphans computing).  It never raises: an error is reported by each task
     instead, so that it is not mistaken for a dying worker."""
     try:
-        _WORKER.update(compute=compute, study=study, runs_dir=runs_dir, error=None)
+        _WORKER.update(compute=compute, study=study, runs_dir=runs_dir, timeseries=timeseries, error=None)
         threading.Thread(target=_watch_parent, args=(parent_pid,), name="shipsim-parent-watch", daemon=True).start()
     except Exception as exc:  # pragma: no cover - a broken installation
         _WORKER["error"] = f"{type(exc).__name__}: {exc}"
@@ -115,7 +116,7 @@ def _pool_task(index: int) -> RunOutcome | RunFailure:
     if outcome.status is RunStatus.ERROR:
         return RunFailure(index, outcome.message or "the run could not be computed")
     try:
-        outcome.write(Path(_WORKER["runs_dir"]))
+        outcome.write(Path(_WORKER["runs_dir"]), _WORKER["timeseries"])
     except Exception as exc:
         return RunFailure(index, f"storing the run: {type(exc).__name__}: {exc}")
     return dataclasses.replace(outcome, timeseries=None)
@@ -138,8 +139,11 @@ def _dask_task(compute: ComputeRun, study: Study, index: int) -> RunOutcome | Ru
 class _Collector:
     """Receives each run's result: keeps the outcomes and failures, updates the progress bar."""
 
-    def __init__(self, folder: StudyFolder, outcomes: dict[int, RunOutcome], bar: _Bar) -> None:
+    def __init__(self, folder: StudyFolder, outcomes: dict[int, RunOutcome], bar: _Bar, timeseries: str = "full"
+                 ) -> None:
         self.folder = folder
+        self.timeseries = timeseries
+        """How each run's time series is stored (:data:`~shipsim.studies.outcome.TIMESERIES_MODES`)."""
         self.outcomes = outcomes
         self.failed: dict[int, str] = {}
         self.bar = bar
@@ -155,7 +159,7 @@ class _Collector:
             self.bar.advance(failed=True)
             return
         if store:
-            self.folder.store(result)
+            self.folder.store(result, self.timeseries)
             result = dataclasses.replace(result, timeseries=None)
         self.outcomes[result.index] = result
         self.failed.pop(result.index, None)
@@ -225,7 +229,7 @@ def _run_local(study: Study, todo: Iterable[int], folder: StudyFolder, workers: 
     while pending or suspects:
         n = min(workers, len(pending) + len(suspects))
         pool = ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_init_pool_worker,
-                                   initargs=(compute, study, str(folder.runs_dir), os.getpid()))
+                                   initargs=(compute, study, str(folder.runs_dir), collect.timeseries, os.getpid()))
         try:
             lost = _pool_round(pool, n, pending, suspects, collect)
         finally:
@@ -368,7 +372,7 @@ class WithoutTimeseries:
 def run_study(
     study: Study, *, runs: int | None = None, workers: int | None = None, dask: str | None = None,
     out: str | os.PathLike[str] | None = None, resume: bool = False, only: int | None = None, progress: bool = True,
-    max_retries: int = 2, compute: ComputeRun = compute_run, report: bool = True, timeseries: bool = True,
+    max_retries: int = 2, compute: ComputeRun = compute_run, report: bool = True, timeseries: bool | str = "compact",
 ) -> StudySummary:
     """Run ``study`` (``runs`` of it, default its own) and return its summary.
 
@@ -377,11 +381,16 @@ def run_study(
     not stored in ``out`` yet (the stored study must be the same); ``only``: compute run ``only`` alone, in this
     process, store nothing and return its one-run summary; ``max_retries``: times a run is re-run after its
     worker died; ``report``: write the report (figures, tables, report.html) into the folder at the end;
-    ``timeseries``: store every run's whole time series (``runs/run_00017.parquet``, about 5 MB for a 20-minute
-    passage; without it a run stores its status, metrics, per-bin figures and decimated track only).
+    ``timeseries``: how each run's time series is stored (``runs/run_00017.parquet``), one of
+    :data:`~shipsim.studies.outcome.TIMESERIES_MODES`: ``compact`` (float32, the navigation columns), ``full``
+    (every column, float64) or ``none`` (a run stores its status, metrics, per-bin figures and decimated track
+    only); True means ``full`` and False ``none``.
     """
     study = study.with_runs(runs)
-    if not timeseries:
+    mode = {True: "full", False: "none"}.get(timeseries, timeseries) if isinstance(timeseries, bool) else timeseries
+    if mode not in TIMESERIES_MODES:
+        raise InputError(f"--timeseries must be one of {', '.join(TIMESERIES_MODES)}, got {timeseries!r}")
+    if mode == "none":
         compute = WithoutTimeseries(compute)
     if workers is not None and workers < 1:
         raise InputError(f"--workers must be >= 1, got {workers}")
@@ -393,6 +402,8 @@ def run_study(
         outcome = run_one(study, only, compute=compute)
         return summarize(study, [dataclasses.replace(outcome, timeseries=None)], {})
     n_workers = workers or os.cpu_count() or 1
+    if report:  # matplotlib's import (about 1.5 s) while the workers compute, not after them
+        threading.Thread(target=_import_report, name="shipsim-report-import", daemon=True).start()
     folder_path = Path(out) if out is not None else default_folder(study)
     with StudyFolder(folder_path).open(study, resume=resume) as folder:
         outcomes: dict[int, RunOutcome] = {}
@@ -404,7 +415,7 @@ def run_study(
                     continue
         todo = [i for i in range(study.runs) if i not in outcomes]
         with _Bar(progress, study.name, study.runs, len(outcomes)) as bar:
-            collect = _Collector(folder, outcomes, bar)
+            collect = _Collector(folder, outcomes, bar, mode)
             if todo and dask is None:
                 _run_local(study, todo, folder, min(n_workers, len(todo)), max_retries, compute, collect)
             elif todo:
@@ -417,6 +428,12 @@ def run_study(
         if report:
             _write_outputs(summary, folder)
     return summary
+
+
+def _import_report() -> None:
+    """Import the report's module (and matplotlib); an error shows where the report is written."""
+    with contextlib.suppress(Exception):  # raised again, with its message, by _write_outputs
+        import shipsim.studies.report  # noqa: F401
 
 
 def _write_outputs(summary: StudySummary, folder: StudyFolder) -> None:

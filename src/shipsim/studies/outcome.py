@@ -91,14 +91,15 @@ class RunOutcome:
         """File stem of run ``index`` in a study folder."""
         return f"run_{index:05d}"
 
-    def write(self, folder: str | os.PathLike[str]) -> Path:
-        """Store this run in ``folder`` (time series first, then the JSON that marks the run as stored)."""
+    def write(self, folder: str | os.PathLike[str], timeseries: str = "full") -> Path:
+        """Store this run in ``folder`` (time series first, in the form ``timeseries`` of
+        :data:`TIMESERIES_MODES`, then the JSON that marks the run as stored)."""
         d = Path(folder)
         d.mkdir(parents=True, exist_ok=True)
         stem = self.stem(self.index)
-        if self.timeseries is not None:
+        if self.timeseries is not None and timeseries != "none":
             tmp = d / f".{stem}.parquet.tmp"
-            write_timeseries(self.timeseries, tmp)
+            write_timeseries(self.timeseries, tmp, timeseries)
             tmp.replace(d / f"{stem}.parquet")
         doc = {"index": self.index, "condition": self.condition, "seed": self.seed, "status": self.status.value,
                "message": self.message, "warnings": list(self.warnings), "metrics": json_safe(self.metrics),
@@ -149,15 +150,44 @@ def hull_outline(vessel: str) -> np.ndarray:
     return outline
 
 
-def write_timeseries(ts: pd.DataFrame, path: Path) -> None:
-    """A run's time series as Parquet, written fast (about 8 ms for 20,000 rows, a quarter of pandas' default):
-    the columns handed to Arrow as they are, no dictionaries or statistics (floats that hardly repeat), no
-    compression (float64 signals hardly compress)."""
+TIMESERIES_MODES = ("compact", "full", "none")
+"""How a study stores each run's time series (``shipsim study --timeseries``): ``compact`` (the default) the
+columns of :data:`COMPACT_COLUMNS`, every step, as float32 (time float64, the waypoint index as it is; about 1.3 MB
+for a 30-minute passage); ``full`` every column as float64 (about 4.6 MB); ``none`` no time series (the JSON still
+holds the status, metrics, bins and decimated track: the statistics, the report and ``--resume`` need nothing
+else).  The metrics and bins are computed from the float64 series in memory, the same in every mode."""
+COMPACT_COLUMNS = ("time", "x", "y", "theta", "u", "v", "r", "theta_d", "u_d", "rudder_cmd", "propeller_cmd",
+                   "rudder", "propeller", "cte", "cte_path", "waypoint", "sinkage_bow_m", "sinkage_stern_m", "ukc_m")
+"""The columns of a ``compact`` stored time series: the true pose and velocities, what the pilot ordered and what
+the actuators did, the path errors, the leg, and squat and under-keel clearance.  float32 keeps positions to
+under a millimetre at 10 km and angles to 1e-7 rad."""
+
+
+def timeseries_table(ts: pd.DataFrame, mode: str = "full") -> Any:
+    """``ts`` as the Arrow table a study stores (``mode`` ``full`` or ``compact``, :data:`TIMESERIES_MODES`): the
+    columns handed to Arrow as they are, or for ``compact`` those of :data:`COMPACT_COLUMNS` it has, float32 but
+    the time and integer columns."""
     import pyarrow as pa
+
+    if mode == "full":
+        cols = [str(c) for c in ts.columns]
+        return pa.Table.from_arrays([pa.array(ts[c].to_numpy()) for c in cols], names=cols)
+    if mode != "compact":
+        raise ValueError(f"timeseries mode must be one of {', '.join(TIMESERIES_MODES[:2])}, got {mode!r}")
+    cols = [c for c in COMPACT_COLUMNS if c in ts.columns]
+    arrays = [ts[c].to_numpy() if c == "time" or ts[c].dtype.kind in "iu" else ts[c].to_numpy(np.float32)
+              for c in cols]
+    return pa.Table.from_arrays([pa.array(a) for a in arrays], names=cols)
+
+
+def write_timeseries(ts: pd.DataFrame, path: Path, mode: str = "full") -> None:
+    """A run's time series as Parquet (:func:`timeseries_table` of ``mode``), written fast: no dictionaries or
+    statistics (floats that hardly repeat), snappy compression (zstd took twice the time of the whole write here
+    for a fifth less; float64 signals hardly compress)."""
     import pyarrow.parquet as pq
 
-    table = pa.Table.from_arrays([pa.array(ts[c].to_numpy()) for c in ts.columns], names=[str(c) for c in ts.columns])
-    pq.write_table(table, path, compression="none", use_dictionary=False, write_statistics=False)
+    pq.write_table(timeseries_table(ts, mode), path, compression="snappy", use_dictionary=False,
+                   write_statistics=False)
 
 
 def run_bins(study: Study, ts: pd.DataFrame, outline: np.ndarray) -> pd.DataFrame:
@@ -214,4 +244,5 @@ def compute_run(study: Study, index: int) -> RunOutcome:
                       timeseries=ts, message=result.message, warnings=list(result.warnings))
 
 
-__all__ = ["BIN_COLUMNS", "OUTLINE_POINTS", "RunOutcome", "compute_run", "decimated_track", "run_bins"]
+__all__ = ["BIN_COLUMNS", "COMPACT_COLUMNS", "OUTLINE_POINTS", "TIMESERIES_MODES", "RunOutcome", "compute_run",
+           "decimated_track", "run_bins", "timeseries_table", "write_timeseries"]

@@ -150,9 +150,10 @@ class StudyFolder:
         """Stored run ``index`` (without its time series unless asked)."""
         return RunOutcome.read(self.runs_dir, index, timeseries=timeseries)
 
-    def store(self, outcome: RunOutcome) -> None:
-        """Store a run (time series, then the JSON that marks it stored; each renamed into place)."""
-        outcome.write(self.runs_dir)
+    def store(self, outcome: RunOutcome, timeseries: str = "full") -> None:
+        """Store a run (time series in the form ``timeseries``, then the JSON that marks it stored; each renamed
+        into place)."""
+        outcome.write(self.runs_dir, timeseries)
 
 
 def _differences(a: dict[str, Any], b: dict[str, Any]) -> list[str]:

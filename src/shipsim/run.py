@@ -212,7 +212,7 @@ class LoopAutopilot(NamedTuple):
     state: AutopilotState | RobustAutopilotState
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, _nrt=False)  # type: ignore[call-overload]  # numba's option, not in its stubs
 def closed_loop(
     k0: int, n: int, n_total: int, hist: np.ndarray, sim: LoopSimulator, autopilot: LoopAutopilot,
     noise: np.ndarray, metrics: MetricParams, scratch: np.ndarray,

@@ -167,7 +167,7 @@ def grounded(theta: float, u: float, v: float, vp: VesselParams, ep: Environment
     return squat_state(c_th, s_th, u, v, vp, ep)[2] <= 0.0
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, _nrt=False)  # type: ignore[call-overload]  # numba's option, not in its stubs
 def advance(state: Record, dt: float, rudder_cmd: float, propeller_cmd: float, vp: VesselParams,
             ep: EnvironmentParams) -> int:
     """Advance the LF ``state`` record (:data:`~shipsim.state.STATE_DTYPE`) in place by one RK4 step of ``dt`` s.
@@ -279,7 +279,7 @@ def copy_state(src: Record, dst: Record) -> None:
     dst.propeller = src.propeller
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, _nrt=False)  # type: ignore[call-overload]  # numba's option, not in its stubs
 def simulate(
     state: Record, t0: float, dt: float, rudder_cmds: np.ndarray, propeller_cmds: np.ndarray,
     vp: VesselParams, ep: EnvironmentParams, lf_out: np.ndarray, obs_out: np.ndarray,

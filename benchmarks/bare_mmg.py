@@ -97,11 +97,11 @@ def bare_run(c: np.ndarray, x0: np.ndarray, dt: float, rudder_cmds: np.ndarray, 
     h = 0.5 * dt
     two_pi = 2.0 * math.pi
     steps = rudder_cmds.shape[0]
+    dstep = drate * dt
+    nstep = nrate * dt
     for i in range(steps):
-        dstep = drate * dt
         dc = min(max(rudder_cmds[i], -dmax), dmax)
         d1 = dl + min(max(dc - dl, -dstep), dstep)
-        nstep = nrate * dt
         nc = min(max(propeller_cmds[i], nmin), nmax)
         n1 = n + min(max(nc - n, -nstep), nstep)
         dm = 0.5 * (dl + d1)

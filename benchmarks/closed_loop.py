@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import time
 
@@ -108,7 +107,7 @@ def main() -> None:
     print(f"loop alone over the open loop (Simulator.run, same ship, environment and commands), best of 3 "
           f"interleaved: {closed:,.0f} / {opened:,.0f} steps/s = {closed / opened:.3f}")
     extra["open_loop_steps_per_s"] = round(opened)
-    extra["ratio_to_open_loop"] = closed / opened if math.isfinite(closed / opened) else None
+    extra["ratio_to_open_loop"] = closed / opened
     print(json.dumps({
         "benchmark": "closed_loop", "case": args.case, "autopilot": sc.autopilot.profile,
         "steps_per_s": round(per_run_rate),

@@ -40,6 +40,8 @@ G = 9.80665
 @numba.njit(cache=True)
 def wrap_2pi(angle: float) -> float:
     """Wrap an angle (rad) to [0, 2*pi)."""
+    if 0.0 <= angle < TWO_PI:  # already wrapped (the common case in the step loop): fmod would return it as it is
+        return angle
     a = float(np.fmod(angle, TWO_PI))  # np.fmod: numba's nopython mode has no math.fmod
     if a < 0.0:
         a += TWO_PI

@@ -35,7 +35,6 @@ import numba
 import numpy as np
 
 from shipsim.conventions import (
-    TWO_PI,
     interface_body_to_model,
     interface_rudder_to_model,
     model_body_to_interface,
@@ -224,7 +223,7 @@ def advance(state: Record, dt: float, rudder_cmd: float, propeller_cmd: float, v
         return CODES.grounded
     state.x = x1
     state.y = y1
-    state.theta = th1 if 0.0 <= th1 < TWO_PI else wrap_2pi(th1)  # wrap_2pi is the identity on [0, 2 pi)
+    state.theta = wrap_2pi(th1)
     state.u = u1
     state.v = v1
     state.r = r1
@@ -249,7 +248,7 @@ def observe(state: Record, t: float, vp: VesselParams, ep: EnvironmentParams, ou
     if ep.waves.omega.shape[0] == 0:
         out[MOTION.x] = x
         out[MOTION.y] = y
-        out[MOTION.theta] = th if 0.0 <= th < TWO_PI else wrap_2pi(th)  # the state's yaw is wrapped already
+        out[MOTION.theta] = wrap_2pi(th)
         out[MOTION.u] = u
         out[MOTION.v] = v
         out[MOTION.r] = r

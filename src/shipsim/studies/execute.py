@@ -139,8 +139,7 @@ def _dask_task(compute: ComputeRun, study: Study, index: int) -> RunOutcome | Ru
 class _Collector:
     """Receives each run's result: keeps the outcomes and failures, updates the progress bar."""
 
-    def __init__(self, folder: StudyFolder, outcomes: dict[int, RunOutcome], bar: _Bar, timeseries: str = "full"
-                 ) -> None:
+    def __init__(self, folder: StudyFolder, outcomes: dict[int, RunOutcome], bar: _Bar, timeseries: str) -> None:
         self.folder = folder
         self.timeseries = timeseries
         """How each run's time series is stored (:data:`~shipsim.studies.outcome.TIMESERIES_MODES`)."""
@@ -387,7 +386,7 @@ def run_study(
     only); True means ``full`` and False ``none``.
     """
     study = study.with_runs(runs)
-    mode = {True: "full", False: "none"}.get(timeseries, timeseries) if isinstance(timeseries, bool) else timeseries
+    mode = ("full" if timeseries else "none") if isinstance(timeseries, bool) else timeseries
     if mode not in TIMESERIES_MODES:
         raise InputError(f"--timeseries must be one of {', '.join(TIMESERIES_MODES)}, got {timeseries!r}")
     if mode == "none":

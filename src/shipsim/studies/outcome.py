@@ -182,8 +182,8 @@ def timeseries_table(ts: pd.DataFrame, mode: str = "full") -> Any:
 
 def write_timeseries(ts: pd.DataFrame, path: Path, mode: str = "full") -> None:
     """A run's time series as Parquet (:func:`timeseries_table` of ``mode``), written fast: no dictionaries or
-    statistics (floats that hardly repeat), snappy compression (zstd took twice the time of the whole write here
-    for a fifth less; float64 signals hardly compress)."""
+    statistics (floats that hardly repeat), snappy compression (zstd at level 1 took 1.5 to 2 times as long as the
+    whole uncompressed write here, for a fifth fewer bytes; float64 signals hardly compress)."""
     import pyarrow.parquet as pq
 
     pq.write_table(timeseries_table(ts, mode), path, compression="snappy", use_dictionary=False,

@@ -14,6 +14,12 @@ With ``--depth M`` the same hour is simulated twice in the same run, in deep wat
 inside a straight 400 m wide channel with sloped banks (shallow-water coefficients, Romisch squat and the UKC
 check of every step), and both rates are printed with their ratio (``shallow_over_deep``).  The vessel is then
 ``tanker_l186`` (12.75 m is h/T 1.5 for its 8.5 m draught) unless ``--vessel`` says otherwise.
+
+With ``--field`` the same hour is simulated in the main environment with its uniform current and with the same
+current given as a CF NetCDF field (a 121 x 121 grid over 60 km, hourly frames, a 10 % tidal and spatial
+variation about the uniform value, so that every step interpolates in space and time and takes the gradient
+terms), interleaved, and ``field_over_uniform`` (steps/s with the field over steps/s without) is printed (issue 22
+asks >= 0.7; the bathymetry half of that row is not built).
 """
 
 from __future__ import annotations
@@ -68,9 +74,49 @@ def rate(vessel: Vessel, env: Environment, repeats: int) -> tuple[float, float]:
     return best, n_steps / best
 
 
-def main(repeats: int = 7, depth: float | None = None, vessel_name: str | None = None) -> dict[str, object]:
+def field_environment(env: Environment, folder: str) -> Environment:
+    """``env`` with its uniform current replaced by a field file (written into ``folder``) about the same value."""
+    import pandas as pd
+    import xarray as xr
+
+    c = env.current
+    ce, cn = c.speed * math.cos(c.direction), c.speed * math.sin(c.direction)
+    x = np.linspace(-30_000.0, 30_000.0, 121)
+    gx, gy = np.meshgrid(x, x)
+    frames = np.arange(3)
+    var = 1.0 + 0.1 * np.sin(gx / 7000.0)[None] * np.cos(gy / 9000.0)[None] * (1.0 + 0.5 * frames[:, None, None])
+    axes = {"standard_name": "projection_x_coordinate"}, {"standard_name": "projection_y_coordinate"}
+    ds = xr.Dataset({"u": (("time", "y", "x"), ce * var, {"standard_name": "eastward_sea_water_velocity"}),
+                     "v": (("time", "y", "x"), cn * var, {"standard_name": "northward_sea_water_velocity"})},
+                    coords={"time": ("time", pd.date_range("2026-01-01", periods=3, freq="h").values),
+                            "x": ("x", x, axes[0]), "y": ("y", x, axes[1])})
+    path = f"{folder}/field.nc"
+    ds.to_netcdf(path)
+    data = env.model_dump(mode="json")
+    data.pop("current")
+    return environment_from_dict({**data, "current_field": path}, "benchmark field")
+
+
+def main(repeats: int = 7, depth: float | None = None, vessel_name: str | None = None,
+         field: bool = False) -> dict[str, object]:
     vessel = load_vessel(vessel_name or ("kvlcc2" if depth is None else "tanker_l186"))
     env = load_environment("main")
+    if field:
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as tmp:
+            fenv = field_environment(env, tmp)
+            walls = [rate(vessel, e, max(1, repeats // 2)) for e in (env, fenv, env, fenv)]
+        uni = min(walls[0][0], walls[2][0])
+        fld = min(walls[1][0], walls[3][0])
+        n = round(3600.0 / 0.1)
+        out: dict[str, object] = {"vessel": vessel.name, "environment": env.name,
+                                  "uniform_steps_per_s": n / uni, "field_steps_per_s": n / fld,
+                                  "field_over_uniform": uni / fld}
+        print(f"{vessel.name}, main environment: uniform current {n / uni:,.0f} steps/s, current field "
+              f"{n / fld:,.0f} steps/s, ratio {uni / fld:.3f} (required >= 0.7)")
+        print(json.dumps(out))
+        return out
     if depth is not None:
         shallow = channel_environment(env, depth)
         # interleaved, so that a change of the machine's speed during the run hits both alike
@@ -129,6 +175,7 @@ if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--depth", type=float, default=None, help="water depth, m: measure shallow beside deep")
     parser.add_argument("--vessel", default=None, help="built-in vessel (default kvlcc2; tanker_l186 with --depth)")
+    parser.add_argument("--field", action="store_true", help="measure a current field beside the uniform current")
     parser.add_argument("--repeats", type=int, default=7)
     a = parser.parse_args()
-    main(a.repeats, a.depth, a.vessel)
+    main(a.repeats, a.depth, a.vessel, a.field)

@@ -79,7 +79,7 @@ def test_kinematics_follow_the_interface_frame() -> None:
     sim = Simulator(vessel, load_environment("calm"))
     vp, ep = sim.params
     th, u, v, r = 0.8, 3.0, 0.4, 0.01
-    dx, dy, dth, *_ = rhs(0.0, 0.0, math.cos(th), math.sin(th), u, v, r, 0.0, 0.0, vp, ep)
+    dx, dy, dth, *_ = rhs(0.0, 0.0, 0.0, math.cos(th), math.sin(th), u, v, r, 0.0, 0.0, vp, ep)
     assert dx == pytest.approx(u * math.cos(th) - v * math.sin(th))
     assert dy == pytest.approx(u * math.sin(th) + v * math.cos(th))
     assert dth == r
@@ -92,7 +92,7 @@ def test_yaw_rate_and_sway_signs_in_the_model() -> None:
     vessel = load_vessel("tanker_l186")
     sim = Simulator(vessel, load_environment("calm"))
     vp, ep = sim.params
-    _, dy, _, _, dv, dr = rhs(0.0, 0.0, 1.0, 0.0, 5.0, 0.3, 0.0, 0.0, 1.0, vp, ep)
+    _, dy, _, _, dv, dr = rhs(0.0, 0.0, 0.0, 1.0, 0.0, 5.0, 0.3, 0.0, 0.0, 1.0, vp, ep)
     assert dy > 0  # moving to port when heading east is moving north
     assert dv < 0  # the hull resists the sway
     assert dr < 0

@@ -146,7 +146,7 @@ def test_straight_run_squat_is_the_romisch_closed_form(speed: float) -> None:
     bow, stern, ukc = np.empty(lf.size), np.empty(lf.size), np.empty(lf.size)
     from shipsim.simulator import squat_series
 
-    squat_series(lf, sim.params.vessel, sim.params.environment, bow, stern, ukc)
+    squat_series(lf, 0.0, sim.dt, sim.params.vessel, sim.params.environment, bow, stern, ukc)
     h, T = env.water_depth, TANKER.draft
     v_cr = 0.58 * ((h / T) * (TANKER.L_pp / TANKER.beam)) ** 0.125 * math.sqrt(9.80665 * h)
     for i in (0, 300, 600):

@@ -253,7 +253,7 @@ def test_step_and_simulate_are_one_implementation() -> None:
 @numba.njit
 def _user_loop(x: np.void, vp: VesselParams, ep: EnvironmentParams, n: int, out: np.ndarray) -> int:
     for i in range(n):
-        code = advance(x, 0.1, 0.1, 1.0, vp, ep)
+        code = advance(x, 0.0, 0.1, 0.1, 1.0, vp, ep)
         if code != CODES.running:
             return code
         observe(x, (i + 1) * 0.1, vp, ep, out)
@@ -335,7 +335,7 @@ def test_advance_reports_nan_and_leaves_the_state() -> None:
     x = np.zeros(1, STATE_DTYPE)
     x["u"] = float("nan")
     before = x.copy()
-    assert advance(x[0], 0.1, 0.0, 1.0, vp, ep) == CODES.diverged
+    assert advance(x[0], 0.0, 0.1, 0.0, 1.0, vp, ep) == CODES.diverged
     assert np.array_equal(_table(x, STATE_FIELDS), _table(before, STATE_FIELDS), equal_nan=True)
     lf = np.full((4, len(STATE_FIELDS)), np.nan).view(STATE_DTYPE)[:, 0]
     obs = np.full((4, 6), np.nan)

@@ -222,8 +222,8 @@ def _confined(sim: Simulator, lf: np.ndarray, u0: float) -> dict[str, object]:
     n = lf.shape[0]
     bow, stern, ukc = np.empty(n), np.empty(n), np.empty(n)
     good = lf[np.isfinite(lf["x"])]
-    squat_series(good, sim.params.vessel, sim.params.environment, bow[: good.shape[0]], stern[: good.shape[0]],
-                 ukc[: good.shape[0]])
+    k = good.shape[0]
+    squat_series(good, 0.0, sim.dt, sim.params.vessel, sim.params.environment, bow[:k], stern[:k], ukc[:k])
     found = sim.warnings + validity_warnings(sim.vessel, env.water_depth, u0, env.channel_area,
                                              env.channel_surface_width)
     return {"water_depth_m": env.water_depth, "ukc_min_m": float(np.min(ukc[: good.shape[0]])),
@@ -350,7 +350,7 @@ def _zigzag_loop(
     sign = sign0
     switches = 0
     for i in range(n_max):
-        code = advance(state, dt, sign * angle, prop, vp, ep)
+        code = advance(state, i * dt, dt, sign * angle, prop, vp, ep)
         if code != CODES.running:
             return i, code
         change += wrap_pi(state.theta - prev)

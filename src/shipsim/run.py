@@ -272,7 +272,8 @@ def closed_loop(
         row.waypoint = g.waypoint_index
         if vp.squat.clearance == vp.squat.clearance:  # shallow water (deep: the rows' NaN stay)
             s_th, c_th = math.sin(ship.theta), math.cos(ship.theta)
-            row.sinkage_bow_m, row.sinkage_stern_m, row.ukc_m = squat_state(c_th, s_th, ship.u, ship.v, vp, ep)
+            row.sinkage_bow_m, row.sinkage_stern_m, row.ukc_m = squat_state(
+                ship.x, ship.y, t, c_th, s_th, ship.u, ship.v, vp, ep)
         row.cte_path = path_distance(metrics.waypoints, true6[m.x], true6[m.y])
         if c.fault:
             return k + 1, CODES.diverged
@@ -282,7 +283,7 @@ def closed_loop(
             return k + 1, CODES.out_of_bounds
         if k + 1 >= n_total:
             return k + 1, CODES.running
-        code = advance(ship, dt, c.rudder, c.propeller, vp, ep)
+        code = advance(ship, t, dt, c.rudder, c.propeller, vp, ep)
         if code != CODES.running:
             return k + 1, code
     return k0 + n, CODES.running

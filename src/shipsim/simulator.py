@@ -41,6 +41,7 @@ from shipsim.conventions import (
     wrap_2pi,
 )
 from shipsim.environment.config import Environment
+from shipsim.environment.current_field import sample
 from shipsim.environment.params import EnvironmentParams, environment_params
 from shipsim.environment.waves import drift_loads, wf_motion
 from shipsim.errors import InputError, SimulationDivergedError
@@ -76,24 +77,38 @@ _body_to_interface = numba.njit(cache=True)(model_body_to_interface)
 
 @numba.njit(cache=True, inline="always")
 def rhs(
-    x: float, y: float, c_th: float, s_th: float, u: float, v: float, r: float, delta: float, n: float,
+    x: float, y: float, t: float, c_th: float, s_th: float, u: float, v: float, r: float, delta: float, n: float,
     vp: VesselParams, ep: EnvironmentParams,
 ) -> tuple[float, float, float, float, float, float]:
     """Time derivatives (dx, dy, dtheta, du, dv, dr) of the LF state, interface frame.
 
-    ``x``, ``y``: position, m (the banks' distances); ``c_th``, ``s_th``: cos and sin of the yaw theta; ``delta``:
-    achieved rudder angle (rad, positive turns to port); ``n``: achieved propeller rev/s.
+    ``x``, ``y``: position, m (the banks' distances, the current field); ``t``: run time, s (the current field);
+    ``c_th``, ``s_th``: cos and sin of the yaw theta; ``delta``: achieved rudder angle (rad, positive turns to
+    port); ``n``: achieved propeller rev/s.
     """
+    dx = u * c_th - v * s_th
+    dy = u * s_th + v * c_th
+    f = ep.field
+    r_w = r  # the yaw rate relative to the water (the water's own rotation r_c is 0 in a uniform current)
+    if f.u.shape[0] > 0:  # a current field: the current at midship, its gradient along the hull and its rate
+        ce, cn, cex, cey, cnx, cny, cet, cnt = sample(f, x, y, t)
+        # r_c = d v_c / d xi along the hull (xi forward): v_c = -c_e sin + c_n cos
+        r_w = r - (-s_th * (c_th * cex + s_th * cey) + c_th * (c_th * cnx + s_th * cny))
+        ae = cet + cex * dx + cey * dy  # the current's material derivative along the track, earth frame
+        an = cnt + cnx * dx + cny * dy
+    else:
+        ce = ep.current_east
+        cn = ep.current_north
+        ae = 0.0
+        an = 0.0
     # current in the body frame (interface: forward, port)
-    ce = ep.current_east
-    cn = ep.current_north
     u_c = ce * c_th + cn * s_th
     v_c = -ce * s_th + cn * c_th
     ur = u - u_c
     vr = v - v_c
     # to the model frame (starboard, clockwise), sway at midship
     xg = vp.hull.x_G
-    ur_s, vr_s, r_s = _body_to_model(ur, vr, r)
+    ur_s, vr_s, r_s = _body_to_model(ur, vr, r_w)
     v_m = vr_s - xg * r_s
     delta_s = _rudder_to_model(delta)
     X, Y, N, kt = mmg_forces(ur_s, v_m, r_s, delta_s, n, vp)
@@ -134,20 +149,25 @@ def rhs(
     dur, dvr, dr = _body_to_interface(du_s, dvg_s, dr_s)
     du = dur + r * v_c
     dv = dvr - r * u_c
-    dx = u * c_th - v * s_th
-    dy = u * s_th + v * c_th
+    if f.u.shape[0] > 0:
+        du += ae * c_th + an * s_th
+        dv += -ae * s_th + an * c_th
     return dx, dy, r, du, dv, dr
 
 
 @numba.njit(cache=True, inline="always")
-def squat_state(c_th: float, s_th: float, u: float, v: float, vp: VesselParams, ep: EnvironmentParams
-                ) -> tuple[float, float, float]:
-    """(sinkage at the bow m, sinkage at the stern m, under-keel clearance m) at yaw (cos, sin) and velocity
-    (u, v) over ground: Romisch's squat (:mod:`shipsim.vessel.shallow`) at the speed through the water,
-    UKC = h - T - max(bow, stern).  NaN, NaN, NaN in deep water (no bottom: no squat is modelled)."""
+def squat_state(x: float, y: float, t: float, c_th: float, s_th: float, u: float, v: float, vp: VesselParams,
+                ep: EnvironmentParams) -> tuple[float, float, float]:
+    """(sinkage at the bow m, sinkage at the stern m, under-keel clearance m) at position (x, y) m, run time t s,
+    yaw (cos, sin) and velocity (u, v) over ground: Romisch's squat (:mod:`shipsim.vessel.shallow`) at the speed
+    through the water, UKC = h - T - max(bow, stern).  NaN, NaN, NaN in deep water (no bottom: no squat is
+    modelled)."""
     sq = vp.squat  # deep water: NaN bow, stern and clearance, so NaN out
-    ce = ep.current_east
-    cn = ep.current_north
+    if ep.field.u.shape[0] > 0:
+        ce, cn = sample(ep.field, x, y, t)[:2]
+    else:
+        ce = ep.current_east
+        cn = ep.current_north
     ur = u - (ce * c_th + cn * s_th)
     vr = v - (-ce * s_th + cn * c_th)
     ratio = math.sqrt(ur * ur + vr * vr) * sq.inv_v_crit
@@ -159,17 +179,19 @@ def squat_state(c_th: float, s_th: float, u: float, v: float, vp: VesselParams, 
 
 
 @numba.njit(cache=True)
-def grounded(theta: float, u: float, v: float, vp: VesselParams, ep: EnvironmentParams) -> bool:
-    """True when the under-keel clearance of the state (yaw theta, velocity u, v over ground) is <= 0 (not inlined:
-    :func:`advance` calls it only above the screening speed of ``vp.squat``)."""
+def grounded(x: float, y: float, t: float, theta: float, u: float, v: float, vp: VesselParams,
+             ep: EnvironmentParams) -> bool:
+    """True when the under-keel clearance of the state (position x, y at run time t, yaw theta, velocity u, v over
+    ground) is <= 0 (not inlined: :func:`advance` calls it only above the screening speed of ``vp.squat``)."""
     s_th, c_th = sincos(theta)
-    return squat_state(c_th, s_th, u, v, vp, ep)[2] <= 0.0
+    return squat_state(x, y, t, c_th, s_th, u, v, vp, ep)[2] <= 0.0
 
 
 @numba.njit(cache=True, _nrt=False)  # type: ignore[call-overload]  # numba's option, not in its stubs
-def advance(state: Record, dt: float, rudder_cmd: float, propeller_cmd: float, vp: VesselParams,
+def advance(state: Record, t: float, dt: float, rudder_cmd: float, propeller_cmd: float, vp: VesselParams,
             ep: EnvironmentParams) -> int:
-    """Advance the LF ``state`` record (:data:`~shipsim.state.STATE_DTYPE`) in place by one RK4 step of ``dt`` s.
+    """Advance the LF ``state`` record (:data:`~shipsim.state.STATE_DTYPE`) at run time ``t`` s in place by one
+    RK4 step of ``dt`` s.
 
     The commands (rad, positive to port; rev/s) are saturated and rate-limited per ``vp.actuators``; within the
     step the achieved rudder and propeller move linearly to their end-of-step values.  Returns
@@ -197,15 +219,15 @@ def advance(state: Record, dt: float, rudder_cmd: float, propeller_cmd: float, v
     nm = 0.5 * (n0 + n1)
     h = 0.5 * dt
     s0, c0 = sincos(th0)
-    k1x, k1y, k1t, k1u, k1v, k1r = rhs(x0, y0, c0, s0, u0, v0, r0, d0, n0, vp, ep)
+    k1x, k1y, k1t, k1u, k1v, k1r = rhs(x0, y0, t, c0, s0, u0, v0, r0, d0, n0, vp, ep)
     c2, s2 = rotate(c0, s0, h * k1t)
-    k2x, k2y, k2t, k2u, k2v, k2r = rhs(x0 + h * k1x, y0 + h * k1y, c2, s2, u0 + h * k1u, v0 + h * k1v,
+    k2x, k2y, k2t, k2u, k2v, k2r = rhs(x0 + h * k1x, y0 + h * k1y, t + h, c2, s2, u0 + h * k1u, v0 + h * k1v,
                                        r0 + h * k1r, dm, nm, vp, ep)
     c3, s3 = rotate(c0, s0, h * k2t)
-    k3x, k3y, k3t, k3u, k3v, k3r = rhs(x0 + h * k2x, y0 + h * k2y, c3, s3, u0 + h * k2u, v0 + h * k2v,
+    k3x, k3y, k3t, k3u, k3v, k3r = rhs(x0 + h * k2x, y0 + h * k2y, t + h, c3, s3, u0 + h * k2u, v0 + h * k2v,
                                        r0 + h * k2r, dm, nm, vp, ep)
     c4, s4 = rotate(c0, s0, dt * k3t)
-    k4x, k4y, k4t, k4u, k4v, k4r = rhs(x0 + dt * k3x, y0 + dt * k3y, c4, s4, u0 + dt * k3u, v0 + dt * k3v,
+    k4x, k4y, k4t, k4u, k4v, k4r = rhs(x0 + dt * k3x, y0 + dt * k3y, t + dt, c4, s4, u0 + dt * k3u, v0 + dt * k3v,
                                        r0 + dt * k3r, d1, n1, vp, ep)
     s = dt / 6.0
     x1 = x0 + s * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
@@ -219,7 +241,7 @@ def advance(state: Record, dt: float, rudder_cmd: float, propeller_cmd: float, v
     ulim = vp.u_limit
     if not (abs(u1) <= ulim and abs(v1) <= ulim and abs(r1) <= vp.r_limit and math.isfinite(x1 + y1 + th1)):
         return CODES.diverged
-    if u1 * u1 + v1 * v1 >= vp.squat.screen_sq and grounded(th1, u1, v1, vp, ep):  # never in deep water
+    if u1 * u1 + v1 * v1 >= vp.squat.screen_sq and grounded(x1, y1, t + dt, th1, u1, v1, vp, ep):  # never in deep water
         return CODES.grounded
     state.x = x1
     state.y = y1
@@ -294,7 +316,7 @@ def simulate(
     observe(state, t0, vp, ep, obs_out[0])
     t = t0
     for i in range(n):
-        code = advance(state, dt, rudder_cmds[i], propeller_cmds[i], vp, ep)
+        code = advance(state, t, dt, rudder_cmds[i], propeller_cmds[i], vp, ep)
         if code != CODES.running:
             return i, code
         t = t0 + (i + 1) * dt
@@ -304,12 +326,13 @@ def simulate(
 
 
 @numba.njit(cache=True)
-def squat_series(lf: np.ndarray, vp: VesselParams, ep: EnvironmentParams, bow: np.ndarray, stern: np.ndarray,
-                 ukc: np.ndarray) -> None:
-    """:func:`squat_state` of every LF record of ``lf`` (STATE_DTYPE) into ``bow``, ``stern``, ``ukc`` (m)."""
+def squat_series(lf: np.ndarray, t0: float, dt: float, vp: VesselParams, ep: EnvironmentParams, bow: np.ndarray,
+                 stern: np.ndarray, ukc: np.ndarray) -> None:
+    """:func:`squat_state` of every LF record of ``lf`` (STATE_DTYPE; record i at run time t0 + i dt s) into
+    ``bow``, ``stern``, ``ukc`` (m)."""
     for i in range(lf.shape[0]):
         s_th, c_th = sincos(lf[i].theta)
-        b, st, k = squat_state(c_th, s_th, lf[i].u, lf[i].v, vp, ep)
+        b, st, k = squat_state(lf[i].x, lf[i].y, t0 + i * dt, c_th, s_th, lf[i].u, lf[i].v, vp, ep)
         bow[i] = b
         stern[i] = st
         ukc[i] = k
@@ -340,7 +363,7 @@ def step_and_report(state: np.ndarray, reported: np.ndarray, t_next: float, dt: 
     """:func:`advance` the one record of ``state`` (a one-element STATE_DTYPE array), then, unless it diverged,
     :func:`report` it at ``t_next``: one call for :meth:`Simulator.step` (the parameters are unboxed once).
     Returns :func:`advance`'s code."""
-    code = advance(state[0], dt, rudder_cmd, propeller_cmd, vp, ep)
+    code = advance(state[0], t_next - dt, dt, rudder_cmd, propeller_cmd, vp, ep)
     if code == CODES.running:
         report(state, t_next, vp, ep, reported)
     return code
@@ -509,7 +532,8 @@ class Simulator:
         """(sinkage at the bow m, sinkage at the stern m, under-keel clearance m) of the current LF state, as the
         closed loop's rows have them (:func:`squat_state`); NaN, NaN, NaN in deep water."""
         out = np.empty(3)
-        squat_series(self._state, self.params.vessel, self.params.environment, out[0:1], out[1:2], out[2:3])
+        squat_series(self._state, self._time, self.dt, self.params.vessel, self.params.environment, out[0:1],
+                     out[1:2], out[2:3])
         return float(out[0]), float(out[1]), float(out[2])
 
     def set_lf_state(self, state: ShipState) -> None:

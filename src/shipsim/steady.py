@@ -62,7 +62,7 @@ def straight_course(vessel: Vessel, environment: Environment, speed: float, x: f
     def residual(z: np.ndarray) -> np.ndarray:
         beta, delta, n = float(z[0]), float(z[1]), float(z[2])
         u, v = speed * math.cos(beta), speed * math.sin(beta)
-        _, _, _, du, dv, dr = rhs(x, y, c, s, u, v, 0.0, delta, n, vp, ep)
+        _, _, _, du, dv, dr = rhs(x, y, 0.0, c, s, u, v, 0.0, delta, n, vp, ep)
         return np.array([du, dv, dr]) * scale
 
     sol = root(residual, np.array([0.0, 0.0, n0]), method="hybr")

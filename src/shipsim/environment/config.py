@@ -173,11 +173,33 @@ class Environment(StrictModel):
     wind: Wind = Wind()
     waves: Waves = Waves()
     banks: Banks | None = Field(default=None, description="the channel's banks (needs a finite water_depth)")
+    current_field: str | None = Field(
+        default=None, description="a CF-convention NetCDF current field (u, v by standard name; in space and time), "
+                                  "replacing the uniform current (shipsim.environment.current_field)")
+    start_time: str | None = Field(
+        default=None, description="ISO 8601 time of the field at the run's start (default: its first time)")
+    crs: str | None = Field(
+        default=None, description="the projected CRS the run's x/y are in (for example EPSG:32631); needed when a "
+                                  "field file is in another CRS")
 
     @model_validator(mode="after")
     def _banks_need_depth(self) -> Environment:
         if self.banks is not None and not math.isfinite(self.water_depth):
             raise ValueError("banks: a channel needs a finite water_depth (m)")
+        if self.current_field is not None and self.current.speed > 0.0:
+            raise ValueError("give either current (uniform) or current_field (a field file), not both")
+        if self.start_time is not None and self.current_field is None:
+            raise ValueError("start_time needs a current_field")
+        if self.crs is not None:
+            import pyproj
+
+            try:
+                crs = pyproj.CRS.from_user_input(self.crs)
+            except pyproj.exceptions.CRSError as exc:
+                raise ValueError(f"crs {self.crs!r} is not a CRS pyproj knows: {exc}") from exc
+            if not crs.is_projected:
+                raise ValueError(f"crs {self.crs!r} is not projected: a run sails in metres (for example a UTM "
+                                 "zone, EPSG:326xx)")
         return self
 
     @property
@@ -213,7 +235,8 @@ class Environment(StrictModel):
     @property
     def is_calm(self) -> bool:
         """True when there is no current, wind or waves (whatever the depth)."""
-        return self.current.speed == 0.0 and self.wind.speed == 0.0 and self.waves.height == 0.0
+        return (self.current.speed == 0.0 and self.current_field is None and self.wind.speed == 0.0
+                and self.waves.height == 0.0)
 
 
 def environment_from_dict(data: dict[str, object], source: str = "<dict>") -> Environment:
@@ -226,6 +249,9 @@ def load_environment(name_or_path: str | os.PathLike[str]) -> Environment:
     path = resolve("environments", name_or_path)
     data = read_toml(path, "environment")
     data.setdefault("name", path.stem)
+    field = data.get("current_field")
+    if isinstance(field, str) and not os.path.isabs(field):  # a field file beside the environment file
+        data["current_field"] = str((path.parent / field).resolve())
     return environment_from_dict(data, str(path))
 
 

@@ -12,6 +12,7 @@ from typing import NamedTuple
 import numpy as np
 
 from shipsim.environment.config import Environment
+from shipsim.environment.current_field import NO_FIELD, CurrentField, load_current_field
 from shipsim.environment.waves import WaveField, drift_sum, wave_components, wave_field
 
 NO_SEGMENTS = np.zeros((0, 5))
@@ -52,6 +53,8 @@ class EnvironmentParams(NamedTuple):
     """The channel's centreline as segment rows (x0, y0, unit x, unit y, length), m (none without banks)."""
     bank_half_width: float = 0.0
     """Half the channel's bottom width (centreline to each bank line, at the toe), m (0 without banks)."""
+    field: CurrentField = NO_FIELD
+    """A current field in space and time (:mod:`shipsim.environment.current_field`; none: the uniform current)."""
 
 
 def environment_params(environment: Environment, *, draft: float, length: float, seed: int) -> EnvironmentParams:
@@ -72,6 +75,9 @@ def environment_params(environment: Environment, *, draft: float, length: float,
         waves=wave_field(comps, length),
         bank_segments=centreline_segments(env.banks.centreline) if env.banks is not None else NO_SEGMENTS,
         bank_half_width=0.5 * env.banks.width if env.banks is not None else 0.0,
+        field=NO_FIELD if env.current_field is None else load_current_field(
+            env.current_field, sail_crs=env.crs, draft=draft, start_time=env.start_time,
+            key="environment.current_field")[0],
     )
 
 

@@ -79,19 +79,37 @@ class SampledWaves(_SampledDirectional):
 
 class Condition(StrictModel):
     """One family of conditions: a fixed environment (a built-in name or a TOML file) or sampled current, wind
-    and waves (a missing section is none), and its share of the runs."""
+    and waves (a missing section is none), and its share of the runs.  ``current_field`` (a CF NetCDF file)
+    takes the place of the uniform current, with ``start_time`` (ISO 8601, fixed or [first, last] drawn
+    uniformly per run: the tide's phase) the field's time at the run's start."""
 
     name: str = ""
     weight: Finite = Field(default=1.0, ge=0.0, description="share of the runs (relative to the others)")
     environment: str | None = Field(default=None, description="a built-in environment or a TOML file, fixed")
     current: SampledCurrent | None = None
+    current_field: str | None = Field(default=None, description="a CF-convention NetCDF current field")
+    start_time: str | Annotated[list[str], Field(min_length=2, max_length=2)] | None = Field(
+        default=None, description="the field's time at the run's start, ISO 8601, or [first, last] (sampled)")
     wind: SampledWind | None = None
     waves: SampledWaves | None = None
 
     @model_validator(mode="after")
     def _fixed_or_sampled(self) -> Condition:
-        if self.environment is not None and any(s is not None for s in (self.current, self.wind, self.waves)):
-            raise ValueError("give either environment (fixed) or current/wind/waves (sampled), not both")
+        if self.environment is not None and any(s is not None for s in (self.current, self.wind, self.waves,
+                                                                        self.current_field)):
+            raise ValueError("give either environment (fixed) or current/current_field/wind/waves (sampled), "
+                             "not both")
+        if self.current is not None and self.current_field is not None:
+            raise ValueError("give either current (uniform) or current_field (a field file), not both")
+        if self.start_time is not None:
+            if self.current_field is None:
+                raise ValueError("start_time needs a current_field")
+            from shipsim.environment.current_field import parse_time
+
+            times = self.start_time if isinstance(self.start_time, list) else [self.start_time]
+            parsed = [parse_time(t, "start_time") for t in times]
+            if len(parsed) == 2 and parsed[0] > parsed[1]:
+                raise ValueError(f"start_time [{times[0]}, {times[1]}] has first > last")
         return self
 
     def label(self, index: int) -> str:
@@ -100,13 +118,22 @@ class Condition(StrictModel):
             return self.name
         if self.environment is not None:
             return f"{index}: {Path(self.environment).stem}"
-        parts = [k for k in ("current", "wind", "waves") if getattr(self, k) is not None]
+        parts = [k for k in ("current", "current_field", "wind", "waves") if getattr(self, k) is not None]
         return f"{index}: " + ("+".join(parts) if parts else "calm")
 
 
 class Channel(StrictModel):
-    """The channel: its centreline (the autopilot's track), width, depth and the speed along it."""
+    """The channel: its centreline (the autopilot's track), width, depth and the speed along it; the centreline
+    and widths typed in metres or read from a GIS file (:mod:`shipsim.studies.gis`)."""
 
+    file: str | None = Field(default=None, description="a GIS vector file (GeoPackage, GeoJSON, Shapefile, KML, "
+                                                       "...) holding the centreline and the channel polygon")
+    layer: str | None = Field(default=None, description="the file's layer holding the centreline (default: first)")
+    centreline_where: str | None = Field(default=None, description="OGR SQL WHERE selecting the centreline")
+    polygon_layer: str | None = Field(default=None, description="the layer holding the channel polygon")
+    polygon_where: str | None = Field(default=None, description="OGR SQL WHERE selecting the channel polygon")
+    crs: str | None = Field(default=None, description="the projected CRS sailed in (EPSG:...); default with a "
+                                                      "file: the file's when projected, else the centroid's UTM zone")
     centreline: list[Pair] = Field(description="vertices [x east, y north], m; the track sailed, first to last")
     width: Finite | None = Field(default=None, gt=0.0, description="the whole channel's width, m")
     widths: list[Annotated[float, Field(gt=0.0, allow_inf_nan=False)]] | None = Field(
@@ -120,6 +147,43 @@ class Channel(StrictModel):
     speed: Finite | None = Field(default=None, gt=0.0, le=12.0, description="desired surge speed, m/s")
     speeds: list[Annotated[float, Field(gt=0.0, le=12.0, allow_inf_nan=False)]] | None = Field(
         default=None, description="one desired surge speed per leg, m/s")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _from_file(cls, data: Any) -> Any:
+        """With ``file``: the centreline (and, unless given, the widths) read from it, in the sailing CRS."""
+        if not isinstance(data, dict) or data.get("file") is None:
+            return data
+        from shipsim.studies.gis import read_channel_file
+
+        pts, widths, crs = read_channel_file(str(data["file"]), data.get("layer"), data.get("centreline_where"),
+                                             data.get("polygon_layer"), data.get("polygon_where"), data.get("crs"))
+        out = dict(data)
+        if out.get("centreline") not in (None, pts):
+            raise ValueError("give either file (the centreline read from it) or centreline, not both")
+        out["centreline"] = pts
+        out["crs"] = crs
+        if out.get("width") is None and out.get("widths") is None:
+            if widths is None:
+                raise ValueError(f"{data['file']} has no channel polygon to take the widths from: give width or "
+                                 "widths, or polygon_layer / polygon_where")
+            out["widths"] = widths
+        return out
+
+    @field_validator("crs")
+    @classmethod
+    def _projected(cls, crs: str | None) -> str | None:
+        if crs is None:
+            return None
+        import pyproj
+
+        try:
+            c = pyproj.CRS.from_user_input(crs)
+        except pyproj.exceptions.CRSError as exc:
+            raise ValueError(f"{crs!r} is not a CRS pyproj knows: {exc}") from exc
+        if not c.is_projected:
+            raise ValueError(f"{crs!r} is not projected: a channel is sailed in metres (a UTM zone, a national grid)")
+        return crs
 
     @field_validator("centreline")
     @classmethod
@@ -225,6 +289,9 @@ class Study(StrictModel):
         total = sum(c.weight for c in self.conditions)
         if not total > 0.0:
             raise ValueError(f"conditions: the weights sum to {total}; they must sum to a positive number")
+        for i, c in enumerate(self.conditions):
+            if c.current_field is not None:
+                _check_field_covers(self, i, c)
         return self
 
     def with_runs(self, runs: int | None) -> Study:
@@ -242,6 +309,53 @@ class Study(StrictModel):
                                f"study {self.name!r} with --autopilot")
 
 
+def _check_field_covers(study: Study, index: int, c: Condition) -> None:
+    """A condition's current field must read, hold its start times and cover the channel (ConfigError naming the
+    key otherwise)."""
+    from shipsim.environment.current_field import load_current_field
+    from shipsim.vessel import load_vessel
+
+    key = f"conditions.{index}.current_field"
+    times = c.start_time if isinstance(c.start_time, list) else [c.start_time]
+    draft = load_vessel(study.vessel).draft
+    for t in times:
+        _, info = load_current_field(str(c.current_field), sail_crs=study.channel.crs, draft=draft, start_time=t,
+                                     key=key)
+    pts = study.channel.centreline
+    xs, ys = [p[0] for p in pts], [p[1] for p in pts]
+    x0, y0, x1, y1 = info.extent
+    if min(xs) < x0 or max(xs) > x1 or min(ys) < y0 or max(ys) > y1:
+        raise ValueError(f"{key}: the field's grid (x {x0:.1f} to {x1:.1f}, y {y0:.1f} to {y1:.1f} m) does not cover "
+                         f"the channel's centreline (x {min(xs):.1f} to {max(xs):.1f}, y {min(ys):.1f} to "
+                         f"{max(ys):.1f} m)")
+
+
+def _absolute_paths(data: dict[str, Any], base: Path) -> dict[str, Any]:
+    """The study mapping with its file paths (the channel's file, the conditions' fields and environments that
+    are files) made absolute from the study file's folder ``base``."""
+    def fix(value: Any) -> Any:
+        if isinstance(value, str) and not os.path.isabs(value) and (base / value).exists():
+            return str((base / value).resolve())
+        return value
+
+    out = dict(data)
+    if isinstance(out.get("channel"), dict):
+        out["channel"] = {**out["channel"], "file": fix(out["channel"].get("file"))}
+        if out["channel"]["file"] is None:
+            del out["channel"]["file"]
+    if isinstance(out.get("conditions"), list):
+        conds = []
+        for c in out["conditions"]:
+            if isinstance(c, dict):
+                c = dict(c)
+                for k in ("current_field", "environment"):
+                    if k in c:
+                        c[k] = fix(c[k])
+            conds.append(c)
+        out["conditions"] = conds
+    return out
+
+
 def study_from_dict(data: dict[str, Any], source: str = "<dict>") -> Study:
     """Validate a mapping into a :class:`Study`; :class:`~shipsim.errors.ConfigError` names each bad field."""
     return resources.validate(Study, data, "study", source)
@@ -250,7 +364,8 @@ def study_from_dict(data: dict[str, Any], source: str = "<dict>") -> Study:
 def load_study(name_or_path: str | os.PathLike[str]) -> Study:
     """A built-in study by name (``demo_channel``, ``shallow_sbend``) or a study TOML file by path."""
     path = resources.resolve("studies", name_or_path)
-    return study_from_dict(resources.read_toml(Path(path), "study"), str(path))
+    data = _absolute_paths(resources.read_toml(Path(path), "study"), Path(path).parent)
+    return study_from_dict(data, str(path))
 
 
 def builtin_studies() -> list[str]:

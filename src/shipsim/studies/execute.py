@@ -62,6 +62,9 @@ give one that fails on purpose)."""
 SUMMARY_FILE = "summary.json"
 """The summary (``shipsim study --json``'s object) in the study folder."""
 
+GEOPACKAGE_FILE = "study.gpkg"
+"""The study's geometry for GIS tools (:func:`shipsim.studies.gis.write_geopackage`), in the channel's CRS."""
+
 _PARENT_POLL_S = 0.5
 """How often a pool worker checks that the study's process is still alive, s."""
 
@@ -440,7 +443,11 @@ def _write_outputs(summary: StudySummary, folder: StudyFolder) -> None:
     from shipsim.studies.report import write_report  # matplotlib: only where the report is written
 
     write_report(summary, folder.path)
+    if summary.outcomes:
+        from shipsim.studies.gis import write_geopackage
+
+        write_geopackage(summary, folder.path / GEOPACKAGE_FILE)
     write_atomic(folder.path / SUMMARY_FILE, json.dumps(summary.to_json(), indent=2) + "\n")
 
 
-__all__ = ["SUMMARY_FILE", "ComputeRun", "RunFailure", "run_one", "run_study"]
+__all__ = ["GEOPACKAGE_FILE", "SUMMARY_FILE", "ComputeRun", "RunFailure", "run_one", "run_study"]

@@ -113,6 +113,30 @@ def _components(speed: float, directions: tuple[float, float] | None, legs: list
     return cross, along
 
 
+def _field_components(study: Study, path: str) -> tuple[float, float]:
+    """The largest |cross| and |along| components (m/s) of a current field along the centreline (every 25 m of
+    each leg, every frame of the field)."""
+    import numpy as np
+
+    from shipsim.environment.current_field import load_current_field, sample
+    from shipsim.vessel import load_vessel
+
+    cf, _ = load_current_field(path, sail_crs=study.channel.crs, draft=load_vessel(study.vessel).draft,
+                               start_time=None)
+    cross = along = 0.0
+    pts = study.channel.centreline
+    for a, b in itertools.pairwise(pts):
+        length = math.hypot(b[0] - a[0], b[1] - a[1])
+        tx, ty = (b[0] - a[0]) / length, (b[1] - a[1]) / length
+        for f in np.linspace(0.0, 1.0, max(2, int(length / 25.0) + 1)):
+            x, y = a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])
+            for k in range(cf.u.shape[0]):
+                ce, cn = sample(cf, x, y, cf.t0 + k * cf.dt)[:2]
+                cross = max(cross, abs(-ce * ty + cn * tx))
+                along = max(along, abs(ce * tx + cn * ty))
+    return cross, along
+
+
 def design_conditions(study: Study) -> dict[str, float]:
     """The worst the study's conditions give over its legs: cross and longitudinal current (m/s), cross wind
     (m/s), significant wave height (m)."""
@@ -129,6 +153,8 @@ def design_conditions(study: Study) -> dict[str, float]:
             hs = env.waves.height
         else:
             cur = _components(_upper(c.current.speed), _direction_range(c.current), legs) if c.current else (0, 0)
+            if c.current_field is not None:
+                cur = _field_components(study, str(c.current_field))
             wind = _components(_upper(c.wind.speed), _direction_range(c.wind), legs) if c.wind else (0, 0)
             hs = _upper(c.waves.height) if c.waves else 0.0
         out["cross_current"] = max(out["cross_current"], cur[0])

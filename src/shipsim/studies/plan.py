@@ -5,8 +5,8 @@
   whole runs allow, and the condition of run ``i`` does not depend on how many runs the study has.
 * Randomness: run ``i`` draws from ``numpy.random.default_rng(SeedSequence([study.seed, i]))``, in this order:
   the start's lateral offset and heading offset (standard normal, scaled), the condition's sampled values in the
-  order current (speed, direction), wind (speed, direction), waves (height, period, direction), each drawn only
-  when it is a range, then the run's own seed (for the waves' phases and the sensor noise,
+  order current (speed, direction), wind (speed, direction), waves (height, period, direction), a current field's
+  start time, each drawn only when it is a range, then the run's own seed (for the waves' phases and the sensor noise,
   :func:`shipsim.run.component_seeds`).  Any run can therefore be run alone (``--only i``) and gives the same
   result as in the whole study.
 """
@@ -91,11 +91,33 @@ def condition_environment(condition: Condition, rng: np.random.Generator, label:
     data: dict[str, Any] = {"name": label}
     if condition.current is not None:
         data["current"] = _directional(rng, condition.current, "speed")
+    if condition.current_field is not None:
+        data["current_field"] = condition.current_field
     if condition.wind is not None:
         data["wind"] = _directional(rng, condition.wind, "speed")
     if condition.waves is not None:
         data["waves"] = _directional(rng, condition.waves, "height", ("period",))
+    if isinstance(condition.start_time, list):  # the tide's phase: drawn uniformly between the two times
+        from shipsim.environment.current_field import parse_time
+
+        t0, t1 = (parse_time(t, "start_time") for t in condition.start_time)
+        span = float((t1 - t0).astype("int64")) / 1e9
+        start = t0 + np.timedelta64(round(rng.uniform(0.0, span) * 1e3), "ms")
+        data["start_time"] = str(np.datetime_as_string(start, unit="ms")) + "Z"
+    elif condition.start_time is not None:
+        data["start_time"] = condition.start_time
     return Environment.model_validate(data)
+
+
+def _field_current_at(env: Environment, study: Study, x: float, y: float) -> tuple[float, float]:
+    """(speed m/s, direction toward rad from east CCW) of ``env``'s current field at (x, y) at the run's start."""
+    from shipsim.environment.current_field import load_current_field, sample
+    from shipsim.vessel import load_vessel
+
+    cf, _ = load_current_field(str(env.current_field), sail_crs=env.crs or study.channel.crs,
+                               draft=load_vessel(study.vessel).draft, start_time=env.start_time)
+    ce, cn = sample(cf, x, y, 0.0)[:2]
+    return math.hypot(ce, cn), math.atan2(cn, ce)
 
 
 def passage_time_s(study: Study) -> float:
@@ -136,16 +158,21 @@ def run_scenario(study: Study, index: int) -> tuple[Scenario, int]:
     n0 = study.start.propeller if study.start.propeller is not None else underway_rev_s(study.vessel, ch.depth, u0)
     time_limit = study.time_limit_s or min(2.0 * passage_time_s(study) + 600.0, 86_400.0)
     c = env.current
-    c_port = c.speed * math.sin(c.direction - heading)  # the current's component to port of leg 1, m/s
+    c_speed, c_dir = c.speed, c.direction
+    if env.current_field is not None:  # the field's current at the start point and time
+        c_speed, c_dir = _field_current_at(env, study, x0 - lateral * math.sin(heading),
+                                           y0 + lateral * math.cos(heading))
+    c_port = c_speed * math.sin(c_dir - heading)  # the current's component to port of leg 1, m/s
     crab = math.asin(max(-1.0, min(1.0, c_port / u0))) if u0 > 0.0 else 0.0  # heading into it, rad
     theta0 = (heading - crab + dheading) % (2.0 * math.pi)
-    u_c = c.speed * math.cos(c.direction - theta0)  # the current in the body frame (u forward, v to port), m/s
-    v_c = c.speed * math.sin(c.direction - theta0)
+    u_c = c_speed * math.cos(c_dir - theta0)  # the current in the body frame (u forward, v to port), m/s
+    v_c = c_speed * math.sin(c_dir - theta0)
     data = {
         "name": f"{study.name}_run{index:05d}",
         "description": f"run {index} of study {study.name!r}, condition {condition.label(cond)!r}",
         "vessel": study.vessel,
-        "environment": {**env.model_dump(mode="json"), "water_depth": ch.depth, "banks": ch.environment_banks()},
+        "environment": {**env.model_dump(mode="json"), "water_depth": ch.depth, "banks": ch.environment_banks(),
+                        "crs": ch.crs},
         "initial": {"x": x0 - lateral * math.sin(heading), "y": y0 + lateral * math.cos(heading),
                     "theta": theta0, "u": u0 + u_c, "v": v_c, "propeller": n0},
         "waypoints": [{"x": p[0], "y": p[1], "speed": v} for p, v in zip(ch.centreline[1:], speeds, strict=True)],

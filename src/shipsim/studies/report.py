@@ -81,11 +81,37 @@ def plot_tracks(summary: StudySummary, path: Path) -> Path:
                 xy = envelope_xy(summary, col, side)
                 ax.plot(xy[:, 0], xy[:, 1], style, color="crimson", lw=1.2,
                         label=f"{q} % envelope" if side > 0 else None)
+    _current_arrows(summary, ax)
     ax.set_aspect("equal")
-    ax.set_xlabel("x (east) [m]")
+    ax.ticklabel_format(useOffset=False, style="plain")
+    ax.set_xlabel("x (east) [m]" + (f", {ch.crs}" if ch.crs else ""))
     ax.set_ylabel("y (north) [m]")
     ax.set_title(f"{summary.study.name}: {len(summary.outcomes)} tracks of {summary.study.vessel}")
     return save_figure(fig, ax, path)
+
+
+def _current_arrows(summary: StudySummary, ax: plt.Axes) -> None:
+    """Under the tracks, the first current field's arrows (about 25 along the channel) at the frame of its
+    strongest current over the channel's box."""
+    cond = next((c for c in summary.study.conditions if c.current_field is not None), None)
+    if cond is None:
+        return
+    from shipsim.environment.current_field import load_current_field
+    from shipsim.vessel import load_vessel
+
+    cf, _ = load_current_field(str(cond.current_field), sail_crs=summary.study.channel.crs,
+                               draft=load_vessel(summary.study.vessel).draft, start_time=None)
+    cl = np.asarray(summary.study.channel.centreline)
+    lo, hi = cl.min(axis=0) - 1000.0, cl.max(axis=0) + 1000.0
+    step = float(max(hi - lo)) / 25.0
+    gx, gy = np.meshgrid(np.arange(lo[0], hi[0] + step, step), np.arange(lo[1], hi[1] + step, step))
+    i = np.clip(np.rint((gx - cf.x0) / cf.dx).astype(int), 0, cf.u.shape[2] - 1)
+    j = np.clip(np.rint((gy - cf.y0) / cf.dy).astype(int), 0, cf.u.shape[1] - 1)
+    k = int(np.argmax([np.max(np.hypot(cf.u[f][j, i], cf.v[f][j, i])) for f in range(cf.u.shape[0])]))
+    u, v = cf.u[k][j, i], cf.v[k][j, i]
+    q = ax.quiver(gx, gy, u, v, color="steelblue", alpha=0.6, width=0.0015, zorder=0)
+    ax.quiverkey(q, 0.9, 1.03, 1.0, f"1 m/s ({cond.current_field and Path(cond.current_field).name}, frame {k})",
+                 labelpos="W", fontproperties={"size": 8})
 
 
 def plot_width(summary: StudySummary, path: Path) -> Path:

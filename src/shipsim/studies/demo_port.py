@@ -1,0 +1,121 @@
+"""The built-in ``demo_port`` study's files: a channel in latitude and longitude (GeoPackage) and a tidal current
+field (CF NetCDF), made here from stated formulas (``python scripts/make_demo_port.py`` writes them into
+``shipsim/data/studies/demo_port/``; ``tests/test_gis.py`` checks that the committed files are what this makes).
+
+The place is invented (on the WGS 84 / UTM 31N grid, near 52.0 N 4.0 E), the physics is not:
+
+* **Channel** (``approach.gpkg``, EPSG:4326): a 9.3 km approach from the west with two opposite bends of 19 and
+  25 deg, layer ``centreline`` (one line) and layer ``channel`` (the dredged polygon: 280 m wide in the outer
+  leg, 230 m in the two inner ones; the union of flat-capped buffers of each leg).
+* **Tidal current** (``flow.nc``): a semi-diurnal (M2, period 12.42 h) coastal tidal stream along a coast running
+  toward 20 deg east of north that passes through the channel's inner bend: the flood sets toward 20 deg, the ebb
+  back; its amplitude is 1.1 m/s offshore, falling off toward the coast as 1 - exp(-d / 1.5 km) with d the
+  distance offshore (0.15 m/s at the coast), and 0.15 exp(d / 0.5 km) inside it; its phase travels up the coast
+  at the speed of a shallow-water tidal wave in 20 m of water (sqrt(g h), 14 m/s).  Hourly frames for 13 hours
+  from 2026-06-01T00:00Z on a regular 0.005 deg by 0.003 deg grid, ``eastward_sea_water_velocity`` and
+  ``northward_sea_water_velocity`` in m s-1.  The cross-current at the entrance is what the study sizes.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+UTM = "EPSG:32631"
+"""The grid the geometry is drawn on (and the study sails in: the UTM zone of the channel's centroid)."""
+ORIGIN = (570_000.0, 5_758_000.0)
+"""The channel's first point, UTM 31N easting and northing, m."""
+CENTRELINE_M = [(0.0, 0.0), (4000.0, 0.0), (6500.0, 850.0), (9000.0, -300.0)]
+"""Centreline vertices relative to :data:`ORIGIN`, m: legs of 4.0, 2.64 and 2.75 km."""
+LEG_HALF_WIDTHS = (140.0, 115.0, 115.0)
+"""Half the dredged width of each leg, m."""
+COAST_POINT = (6500.0, 850.0)
+"""A point of the coastline (the inner bend), relative to :data:`ORIGIN`, m."""
+COAST_TOWARD_DEG = 20.0
+"""The coast's direction and the flood's, deg east of north."""
+AMPLITUDE = 1.1
+"""The tidal stream's amplitude offshore, m/s."""
+M2_PERIOD_S = 12.4206 * 3600.0
+START = "2026-06-01T00:00:00"
+FRAMES = 14
+"""Hourly frames: 0 to 13 h."""
+
+
+def _channel_polygon() -> object:
+    import shapely
+
+    pts = [(ORIGIN[0] + x, ORIGIN[1] + y) for x, y in CENTRELINE_M]
+    parts = [shapely.LineString([pts[k], pts[k + 1]]).buffer(h, cap_style="flat", join_style="mitre")
+             for k, h in enumerate(LEG_HALF_WIDTHS)]
+    # the bends: the wedge between two flat caps filled by a disc of the smaller half-width at the vertex
+    joints = [shapely.Point(pts[k + 1]).buffer(min(LEG_HALF_WIDTHS[k], LEG_HALF_WIDTHS[k + 1]), 32)
+              for k in range(len(LEG_HALF_WIDTHS) - 1)]
+    return shapely.union_all(parts + joints)
+
+
+def tidal_current(x: np.ndarray, y: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """The tidal stream (east, north m/s, true) at UTM 31N points (x, y) m and time t s from :data:`START`."""
+    a = math.radians(COAST_TOWARD_DEG)
+    along = np.array([math.sin(a), math.cos(a)])  # the coast's direction, east and north
+    off = np.array([-math.cos(a), math.sin(a)])  # offshore: to the coast's left (west-north-west)
+    rx, ry = x - (ORIGIN[0] + COAST_POINT[0]), y - (ORIGIN[1] + COAST_POINT[1])
+    d = rx * off[0] + ry * off[1]  # distance offshore, m
+    s = rx * along[0] + ry * along[1]  # distance up the coast, m
+    amp = np.where(d >= 0.0, 0.15 + (AMPLITUDE - 0.15) * (1.0 - np.exp(-d / 1500.0)), 0.15 * np.exp(d / 500.0))
+    c = math.sqrt(9.81 * 20.0)
+    w = 2.0 * math.pi / M2_PERIOD_S
+    speed = amp * np.cos(w * (t - s / c))
+    return speed * along[0], speed * along[1]
+
+
+def build(folder: str | Path) -> tuple[Path, Path]:
+    """Write ``approach.gpkg`` and ``flow.nc`` into ``folder``; returns their paths."""
+    import pandas as pd
+    import pyogrio.raw
+    import pyproj
+    import shapely
+    import xarray as xr
+
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    to_geo = pyproj.Transformer.from_crs(UTM, "EPSG:4326", always_xy=True)
+    to_utm = pyproj.Transformer.from_crs("EPSG:4326", UTM, always_xy=True)
+
+    def geo(g: object) -> object:
+        return shapely.transform(g, lambda xy: np.column_stack(to_geo.transform(xy[:, 0], xy[:, 1])))
+
+    line = geo(shapely.LineString([(ORIGIN[0] + x, ORIGIN[1] + y) for x, y in CENTRELINE_M]))
+    poly = geo(_channel_polygon())
+    gpkg = out / "approach.gpkg"
+    if gpkg.exists():
+        gpkg.unlink()
+    for name, g, kind in (("centreline", line, "LineString"), ("channel", poly, "Polygon")):
+        pyogrio.raw.write(str(gpkg), shapely.to_wkb(np.array([g], dtype=object)), [np.array([name])], ["name"],
+                          layer=name, driver="GPKG", geometry_type=kind, crs="EPSG:4326", append=gpkg.exists())
+    lon = np.round(np.arange(3.96, 4.2 + 1e-9, 0.005), 6)
+    lat = np.round(np.arange(51.93, 52.02 + 1e-9, 0.003), 6)
+    glon, glat = np.meshgrid(lon, lat)
+    gx, gy = to_utm.transform(glon, glat)
+    times = pd.date_range(START, periods=FRAMES, freq="h")
+    u = np.empty((FRAMES, lat.size, lon.size))
+    v = np.empty_like(u)
+    for k in range(FRAMES):
+        u[k], v[k] = tidal_current(gx, gy, 3600.0 * k)
+    ds = xr.Dataset(
+        {"u": (("time", "lat", "lon"), u.astype(np.float32), {"standard_name": "eastward_sea_water_velocity",
+                                                                "units": "m s-1", "long_name": "M2 tidal stream"}),
+         "v": (("time", "lat", "lon"), v.astype(np.float32), {"standard_name": "northward_sea_water_velocity",
+                                                                "units": "m s-1", "long_name": "M2 tidal stream"})},
+        coords={"time": ("time", times.values, {"standard_name": "time"}),
+                "lat": ("lat", lat, {"standard_name": "latitude", "units": "degrees_north"}),
+                "lon": ("lon", lon, {"standard_name": "longitude", "units": "degrees_east"})},
+        attrs={"Conventions": "CF-1.8", "title": "demo_port: an M2 coastal tidal stream (shipsim.studies.demo_port)"},
+    )
+    nc = out / "flow.nc"
+    ds.to_netcdf(nc, encoding={"time": {"units": "hours since 2026-06-01 00:00:00", "dtype": "float64"}})
+    return gpkg, nc
+
+
+__all__ = ["build", "tidal_current"]

@@ -15,11 +15,12 @@ inside a straight 400 m wide channel with sloped banks (shallow-water coefficien
 check of every step), and both rates are printed with their ratio (``shallow_over_deep``).  The vessel is then
 ``tanker_l186`` (12.75 m is h/T 1.5 for its 8.5 m draught) unless ``--vessel`` says otherwise.
 
-With ``--field`` the same hour is simulated in the main environment with its uniform current and with the same
-current given as a CF NetCDF field (a 121 x 121 grid over 60 km, hourly frames, a 10 % tidal and spatial
-variation about the uniform value, so that every step interpolates in space and time and takes the gradient
-terms), interleaved, and ``field_over_uniform`` (steps/s with the field over steps/s without) is printed (issue 22
-asks >= 0.7; the bathymetry half of that row is not built).
+With ``--field`` the same hour is simulated in the main environment in a uniform depth (1.5 draughts) with its
+uniform current, and over a bathymetry (a 25 m GeoTIFF over 60 km, 1.35-1.65 draughts deep) with the same current
+given as a CF NetCDF field (a 121 x 121 grid, hourly frames, a 10 % tidal and spatial variation about the uniform
+value), so that every step interpolates the depth table, the depth and the current in space and time and checks
+the clearance under the hull's outline; interleaved, and ``field_over_uniform`` (steps/s over the field and
+bathymetry over steps/s without) is printed (issue 22 asks >= 0.7).
 """
 
 from __future__ import annotations
@@ -92,9 +93,20 @@ def field_environment(env: Environment, folder: str) -> Environment:
                             "x": ("x", x, axes[0]), "y": ("y", x, axes[1])})
     path = f"{folder}/field.nc"
     ds.to_netcdf(path)
+    import rasterio
+    from rasterio.transform import Affine
+
+    n = 2400
+    cx = -30_000.0 + 25.0 * (np.arange(n) + 0.5)
+    bx, by = np.meshgrid(cx, cx[::-1])
+    depth = env.water_depth * (1.0 + 0.1 * np.sin(bx / 3000.0) * np.cos(by / 4000.0))
+    tif = f"{folder}/survey.tif"
+    with rasterio.open(tif, "w", driver="GTiff", height=n, width=n, count=1, dtype="float64",
+                       transform=Affine(25.0, 0.0, -30_000.0, 0.0, -25.0, 30_000.0)) as f:
+        f.write(depth, 1)
     data = env.model_dump(mode="json")
     data.pop("current")
-    return environment_from_dict({**data, "current_field": path}, "benchmark field")
+    return environment_from_dict({**data, "current_field": path, "bathymetry": tif}, "benchmark field")
 
 
 def main(repeats: int = 7, depth: float | None = None, vessel_name: str | None = None,
@@ -104,6 +116,7 @@ def main(repeats: int = 7, depth: float | None = None, vessel_name: str | None =
     if field:
         import tempfile
 
+        env = environment_from_dict({**env.model_dump(mode="json"), "water_depth": 1.5 * vessel.draft}, "uniform")
         with tempfile.TemporaryDirectory() as tmp:
             fenv = field_environment(env, tmp)
             walls = [rate(vessel, e, max(1, repeats // 2)) for e in (env, fenv, env, fenv)]
@@ -113,8 +126,8 @@ def main(repeats: int = 7, depth: float | None = None, vessel_name: str | None =
         out: dict[str, object] = {"vessel": vessel.name, "environment": env.name,
                                   "uniform_steps_per_s": n / uni, "field_steps_per_s": n / fld,
                                   "field_over_uniform": uni / fld}
-        print(f"{vessel.name}, main environment: uniform current {n / uni:,.0f} steps/s, current field "
-              f"{n / fld:,.0f} steps/s, ratio {uni / fld:.3f} (required >= 0.7)")
+        print(f"{vessel.name}, main environment, h/T 1.5: uniform current and depth {n / uni:,.0f} steps/s, current "
+              f"field and bathymetry {n / fld:,.0f} steps/s, ratio {uni / fld:.3f} (required >= 0.7)")
         print(json.dumps(out))
         return out
     if depth is not None:

@@ -50,7 +50,7 @@ def write_channel(path: Path, half_widths: tuple[float, ...] = (120.0, 100.0), c
 
 def _study(channel: dict, runs: int = 2, conditions: list | None = None) -> dict:
     return {"name": "gis", "runs": runs, "seed": 3, "bin_m": 100.0, "autopilot": "robust",
-            "channel": {**channel, "depth": 20.0, "speed": 4.0},
+            "channel": {"depth": 20.0, "speed": 4.0, **channel},
             "start": {"lateral_sd_m": 10.0, "heading_sd_deg": 1.0, "u": 4.0},
             "conditions": conditions or [{"name": "wind", "wind": {"speed": [4.0, 9.0], "from_deg": 300.0}}]}
 
@@ -101,7 +101,7 @@ def test_the_committed_demo_port_files_are_what_the_script_makes(tmp_path: Path)
     from shipsim.studies.demo_port import build
 
     here = Path(load_study("demo_port").channel.file or "").parent
-    gpkg, nc = build(tmp_path)
+    gpkg, nc, tif = build(tmp_path)
     for layer in ("centreline", "channel"):
         a = shapely.from_wkb(pyogrio.raw.read(gpkg, layer=layer)[2])[0]
         b = shapely.from_wkb(pyogrio.raw.read(here / "approach.gpkg", layer=layer)[2])[0]
@@ -109,6 +109,11 @@ def test_the_committed_demo_port_files_are_what_the_script_makes(tmp_path: Path)
     with xr.open_dataset(nc) as x, xr.open_dataset(here / "flow.nc") as y:
         assert np.array_equal(x["u"].values, y["u"].values) and np.array_equal(x["v"].values, y["v"].values)
         assert np.array_equal(x["time"].values, y["time"].values)
+    import rasterio
+
+    with rasterio.open(tif) as a, rasterio.open(here / "survey.tif") as b:
+        assert a.crs == b.crs and a.transform == b.transform
+        assert np.array_equal(a.read(1), b.read(1), equal_nan=True)
 
 
 def test_demo_port_starts_each_run_at_its_own_phase_of_the_tide() -> None:
@@ -146,3 +151,50 @@ def test_bad_gis_inputs_are_clear_errors(tmp_path: Path) -> None:
                                           r"channel's centreline \(x 5"):
         study_from_dict(_study({"file": str(f), "layer": "centreline", "width": 200.0},
                                conditions=[{"current_field": str(tmp_path / "far.nc")}]))
+
+
+def test_a_lonlat_study_over_a_raster_in_a_tidal_field_writes_its_report_and_geopackage(tmp_path: Path) -> None:
+    """The issue's whole chain: a channel in lon/lat (GeoPackage), a GeoTIFF bathymetry in UTM, a time-varying CF
+    NetCDF current field in lon/lat, sampled start times and tides; the report, the map's contours and arrows and
+    study.gpkg are written."""
+    import rasterio
+    from rasterio.transform import Affine
+
+    from shipsim.studies.report import geometry
+
+    f = write_channel(tmp_path / "approach.gpkg")
+    pts = np.asarray(_utm(LONLAT))
+    west, north = pts[:, 0].min() - 2000.0, pts[:, 1].max() + 2000.0
+    n = 240
+    cx = west + 25.0 * (np.arange(n) + 0.5)
+    cy = north - 25.0 * (np.arange(n) + 0.5)
+    gx, gy = np.meshgrid(cx, cy)
+    depth = 14.0 + 4.0 * np.tanh((gy - pts[0, 1]) / 800.0)  # deepening to the north
+    depth[gy < pts[0, 1] - 1500.0] = np.nan  # land in the south, away from the channel
+    with rasterio.open(tmp_path / "survey.tif", "w", driver="GTiff", height=n, width=n, count=1, dtype="float64",
+                       crs=UTM, transform=Affine(25.0, 0.0, west, 0.0, -25.0, north), nodata=np.nan) as r:
+        r.write(depth, 1)
+    lon, lat = np.linspace(3.85, 4.0, 16), np.linspace(51.92, 51.99, 8)
+    frames = np.array([-0.6, 0.0, 0.6])[:, None, None] * np.ones((1, lat.size, lon.size))
+    ds = xr.Dataset({"u": (("time", "lat", "lon"), frames, {"standard_name": "eastward_sea_water_velocity"}),
+                     "v": (("time", "lat", "lon"), 0.5 * frames, {"standard_name": "northward_sea_water_velocity"})},
+                    coords={"time": ("time", np.array(["2026-06-01T00:00", "2026-06-01T03:00", "2026-06-01T06:00"],
+                                                      dtype="datetime64[ns]")),
+                            "lon": ("lon", lon, {"standard_name": "longitude"}),
+                            "lat": ("lat", lat, {"standard_name": "latitude"})})
+    ds.to_netcdf(tmp_path / "flow.nc")
+    s = study_from_dict(_study({"file": str(f), "layer": "centreline", "polygon_layer": "channel",
+                                "bathymetry": str(tmp_path / "survey.tif"), "depth": None}, runs=2,
+                               conditions=[{"current_field": str(tmp_path / "flow.nc"), "tide_m": [0.0, 1.0],
+                                            "start_time": ["2026-06-01T00:00Z", "2026-06-01T06:00Z"]}]))
+    assert s.channel.depth is not None and 13.9 < s.channel.depth < 14.1  # the raster's along the centreline
+    summary = run_study(s, out=tmp_path / "out", workers=1, progress=False)
+    assert len(summary.outcomes) == 2 and not summary.failed
+    out = tmp_path / "out"
+    for name in ("report.html", "tracks.png", "study.gpkg", "summary.json"):
+        assert (out / name).is_file(), name
+    g = geometry(summary)
+    assert any(c["depth_m"] == 0.0 and c["lines"] for c in g["bathymetry"])  # the coastline
+    assert len(g["currents"]["x"]) == len(g["currents"]["u"]) > 100
+    ukc = [o.bins["ukc_min_m"].min() for o in summary.outcomes]
+    assert all(2.0 < k < 10.0 for k in ukc), ukc  # the local depth (14 to 18 m plus the tide) less 8.5 m and squat

@@ -26,6 +26,7 @@ wave drift on the wave direction relative to the bow.
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from collections.abc import Sequence
@@ -40,6 +41,7 @@ from shipsim.conventions import (
     model_body_to_interface,
     wrap_2pi,
 )
+from shipsim.environment.bathymetry import depth_at, grid_at
 from shipsim.environment.config import Environment
 from shipsim.environment.current_field import sample
 from shipsim.environment.params import EnvironmentParams, environment_params
@@ -50,6 +52,7 @@ from shipsim.state import MOTION, MOTION_DTYPE, NMOTION, STATE_DTYPE, STATE_FIEL
 from shipsim.status import CODES, RunStatus
 from shipsim.vessel.banks import NO_BANKS, bank_distance_parameter, bank_loads, bank_params, range_warnings
 from shipsim.vessel.config import Vessel
+from shipsim.vessel.depth_table import depth_table, local_vessel
 from shipsim.vessel.mmg import mmg_accelerations, mmg_forces
 from shipsim.vessel.params import VesselParams, vessel_params
 from shipsim.vessel.shallow import (
@@ -82,10 +85,30 @@ def rhs(
 ) -> tuple[float, float, float, float, float, float]:
     """Time derivatives (dx, dy, dtheta, du, dv, dr) of the LF state, interface frame.
 
-    ``x``, ``y``: position, m (the banks' distances, the current field); ``t``: run time, s (the current field);
-    ``c_th``, ``s_th``: cos and sin of the yaw theta; ``delta``: achieved rudder angle (rad, positive turns to
-    port); ``n``: achieved propeller rev/s.
+    ``x``, ``y``: position, m (the banks' distances, the current field, the bathymetry); ``t``: run time, s (the
+    current field); ``c_th``, ``s_th``: cos and sin of the yaw theta; ``delta``: achieved rudder angle (rad,
+    positive turns to port); ``n``: achieved propeller rev/s.  Over a bathymetry the vessel's coefficients are
+    those at the local depth at (x, y) (:func:`at_depth`).
     """
+    return rhs_local(x, y, t, c_th, s_th, u, v, r, delta, n, at_depth(vp, ep, x, y), ep)
+
+
+@numba.njit(cache=True, inline="always")
+def at_depth(vp: VesselParams, ep: EnvironmentParams, x: float, y: float) -> VesselParams:
+    """``vp`` at the local depth at (x, y) m over a bathymetry (:mod:`shipsim.vessel.depth_table`), else ``vp``."""
+    if ep.bathymetry.depth.shape[0] > 0:
+        return local_vessel(vp, vp.depth_table, depth_at(ep.bathymetry, x, y))
+    return vp
+
+
+@numba.njit(cache=True, inline="always")
+def rhs_local(
+    x: float, y: float, t: float, c_th: float, s_th: float, u: float, v: float, r: float, delta: float, n: float,
+    vp: VesselParams, ep: EnvironmentParams,
+) -> tuple[float, float, float, float, float, float]:
+    """:func:`rhs` with ``vp`` already at the local depth (what :func:`advance` calls: over a bathymetry it takes
+    the coefficients at the step's start position for the four stages, 0.1 s in which the ship moves well under
+    a survey cell)."""
     dx = u * c_th - v * s_th
     dy = u * s_th + v * c_th
     f = ep.field
@@ -162,6 +185,8 @@ def squat_state(x: float, y: float, t: float, c_th: float, s_th: float, u: float
     yaw (cos, sin) and velocity (u, v) over ground: Romisch's squat (:mod:`shipsim.vessel.shallow`) at the speed
     through the water, UKC = h - T - max(bow, stern).  NaN, NaN, NaN in deep water (no bottom: no squat is
     modelled)."""
+    if ep.bathymetry.depth.shape[0] > 0:  # the squat and clearance at the local depth at midship
+        vp = local_vessel(vp, vp.depth_table, depth_at(ep.bathymetry, x, y))
     sq = vp.squat  # deep water: NaN bow, stern and clearance, so NaN out
     if ep.field.u.shape[0] > 0:
         ce, cn = sample(ep.field, x, y, t)[:2]
@@ -184,7 +209,23 @@ def grounded(x: float, y: float, t: float, theta: float, u: float, v: float, vp:
     """True when the under-keel clearance of the state (position x, y at run time t, yaw theta, velocity u, v over
     ground) is <= 0 (not inlined: :func:`advance` calls it only above the screening speed of ``vp.squat``)."""
     s_th, c_th = sincos(theta)
-    return squat_state(x, y, t, c_th, s_th, u, v, vp, ep)[2] <= 0.0
+    b = ep.bathymetry
+    if b.depth.shape[0] == 0:
+        return squat_state(x, y, t, c_th, s_th, u, v, vp, ep)[2] <= 0.0
+    # over a bathymetry: the clearance at every check point of the hull's outline, with the sinkage there
+    # interpolated between the stern's and the bow's (the squat from the depth at midship)
+    bow, stern, _ = squat_state(x, y, t, c_th, s_th, u, v, vp, ep)
+    draft = vp.hull.d
+    if grid_at(b, b.shallowest, x, y) - draft - max(bow, stern) > 0.0:  # no outline point can touch
+        return False
+    length = vp.hull.L
+    for k in range(b.outline.shape[0]):
+        fw = b.outline[k, 0]
+        pt = b.outline[k, 1]
+        h = depth_at(b, x + fw * c_th - pt * s_th, y + fw * s_th + pt * c_th)
+        if h - draft - (stern + (bow - stern) * (fw / length + 0.5)) <= 0.0:
+            return True
+    return False
 
 
 @numba.njit(cache=True, _nrt=False)  # type: ignore[call-overload]  # numba's option, not in its stubs
@@ -219,16 +260,17 @@ def advance(state: Record, t: float, dt: float, rudder_cmd: float, propeller_cmd
     nm = 0.5 * (n0 + n1)
     h = 0.5 * dt
     s0, c0 = sincos(th0)
-    k1x, k1y, k1t, k1u, k1v, k1r = rhs(x0, y0, t, c0, s0, u0, v0, r0, d0, n0, vp, ep)
+    vl = at_depth(vp, ep, x0, y0)  # over a bathymetry: the coefficients at the step's start
+    k1x, k1y, k1t, k1u, k1v, k1r = rhs_local(x0, y0, t, c0, s0, u0, v0, r0, d0, n0, vl, ep)
     c2, s2 = rotate(c0, s0, h * k1t)
-    k2x, k2y, k2t, k2u, k2v, k2r = rhs(x0 + h * k1x, y0 + h * k1y, t + h, c2, s2, u0 + h * k1u, v0 + h * k1v,
-                                       r0 + h * k1r, dm, nm, vp, ep)
+    k2x, k2y, k2t, k2u, k2v, k2r = rhs_local(x0 + h * k1x, y0 + h * k1y, t + h, c2, s2, u0 + h * k1u,
+                                             v0 + h * k1v, r0 + h * k1r, dm, nm, vl, ep)
     c3, s3 = rotate(c0, s0, h * k2t)
-    k3x, k3y, k3t, k3u, k3v, k3r = rhs(x0 + h * k2x, y0 + h * k2y, t + h, c3, s3, u0 + h * k2u, v0 + h * k2v,
-                                       r0 + h * k2r, dm, nm, vp, ep)
+    k3x, k3y, k3t, k3u, k3v, k3r = rhs_local(x0 + h * k2x, y0 + h * k2y, t + h, c3, s3, u0 + h * k2u,
+                                             v0 + h * k2v, r0 + h * k2r, dm, nm, vl, ep)
     c4, s4 = rotate(c0, s0, dt * k3t)
-    k4x, k4y, k4t, k4u, k4v, k4r = rhs(x0 + dt * k3x, y0 + dt * k3y, t + dt, c4, s4, u0 + dt * k3u, v0 + dt * k3v,
-                                       r0 + dt * k3r, d1, n1, vp, ep)
+    k4x, k4y, k4t, k4u, k4v, k4r = rhs_local(x0 + dt * k3x, y0 + dt * k3y, t + dt, c4, s4, u0 + dt * k3u,
+                                             v0 + dt * k3v, r0 + dt * k3r, d1, n1, vl, ep)
     s = dt / 6.0
     x1 = x0 + s * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
     y1 = y0 + s * (k1y + 2.0 * k2y + 2.0 * k3y + k4y)
@@ -378,7 +420,7 @@ def plant_params(vessel: Vessel, environment: Environment, seed: int) -> PlantPa
     is.  Raises :class:`InputError` for a depth not above the draught or a channel narrower than the beam; warns
     (:class:`~shipsim.vessel.shallow.ConfinedWaterWarning`) where the ship or the depth leave a method's range.
     """
-    ep = environment_params(environment, draft=vessel.draft, length=vessel.L_pp, seed=seed)
+    ep = environment_params(environment, draft=vessel.draft, length=vessel.L_pp, seed=seed, beam=vessel.beam)
     if not environment.is_shallow:
         return PlantParams(vessel=vessel_params(vessel), environment=ep)
     depth = environment.water_depth
@@ -394,8 +436,16 @@ def plant_params(vessel: Vessel, environment: Environment, seed: int) -> PlantPa
     squat = squat_params(vessel, depth, environment.channel_area, environment.channel_surface_width,
                          environment.current.speed)
     bank_record = NO_BANKS if banks is None else bank_params(vessel, depth)
-    return PlantParams(vessel=vessel_params(shallow_water_vessel(vessel, depth), squat, bank_record),
-                       environment=ep)
+    vp = vessel_params(shallow_water_vessel(vessel, depth), squat, bank_record)
+    if environment.bathymetry is not None:  # the local depth at every step: the coefficients tabled over T/h
+        vp = vp._replace(squat=squat._replace(screen_sq=0.0), depth_table=_depth_table(vessel.model_dump_json()))
+    return PlantParams(vessel=vp, environment=ep)
+
+
+@functools.lru_cache(maxsize=8)
+def _depth_table(vessel_json: str) -> np.ndarray:
+    """:func:`~shipsim.vessel.depth_table.depth_table` of a vessel (by its JSON), once per process."""
+    return depth_table(Vessel.model_validate_json(vessel_json))
 
 
 def confined_water_warnings(vessel: Vessel, environment: Environment) -> list[str]:

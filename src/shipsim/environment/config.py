@@ -181,6 +181,13 @@ class Environment(StrictModel):
     crs: str | None = Field(
         default=None, description="the projected CRS the run's x/y are in (for example EPSG:32631); needed when a "
                                   "field file is in another CRS")
+    bathymetry: str | None = Field(
+        default=None, description="a depth raster (GeoTIFF or any raster rasterio reads, NetCDF grids included), "
+                                  "m positive down to its datum: the run sails in the local depth "
+                                  "(shipsim.environment.bathymetry); water_depth is then the nominal depth "
+                                  "(default: the median wet depth of the raster)")
+    tide_m: float = Field(default=0.0, ge=-30.0, le=30.0, allow_inf_nan=False,
+                          description="water level above the bathymetry's datum, m")
 
     @model_validator(mode="after")
     def _banks_need_depth(self) -> Environment:
@@ -240,7 +247,22 @@ class Environment(StrictModel):
 
 
 def environment_from_dict(data: dict[str, object], source: str = "<dict>") -> Environment:
-    """Validate an environment mapping; raises :class:`ConfigError` naming every bad or unknown field."""
+    """Validate an environment mapping; raises :class:`ConfigError` naming every bad or unknown field.  With a
+    ``bathymetry`` and no ``water_depth``, the nominal depth is the raster's median wet depth plus ``tide_m``."""
+    if data.get("tide_m") not in (None, 0.0) and data.get("bathymetry") is None:
+        from shipsim.errors import ConfigError
+
+        raise ConfigError(f"{source}: tide_m (the water level above a bathymetry's datum) needs a bathymetry")
+    if data.get("bathymetry") is not None and data.get("water_depth") in (None, math.inf):
+        import numpy as np
+
+        from shipsim.environment.bathymetry import read_raster
+
+        raw, _, _ = read_raster(str(data["bathymetry"]), data.get("crs"), "environment.bathymetry")  # type: ignore[arg-type]
+        wet = raw[np.isfinite(raw)] + float(data.get("tide_m", 0.0) or 0.0)  # type: ignore[arg-type]
+        wet = wet[wet > 0.0]
+        if wet.size:
+            data = {**data, "water_depth": float(np.median(wet))}
     return validate(Environment, data, "environment file", source)
 
 
@@ -249,9 +271,10 @@ def load_environment(name_or_path: str | os.PathLike[str]) -> Environment:
     path = resolve("environments", name_or_path)
     data = read_toml(path, "environment")
     data.setdefault("name", path.stem)
-    field = data.get("current_field")
-    if isinstance(field, str) and not os.path.isabs(field):  # a field file beside the environment file
-        data["current_field"] = str((path.parent / field).resolve())
+    for key in ("current_field", "bathymetry"):
+        f = data.get(key)
+        if isinstance(f, str) and not os.path.isabs(f):  # a file beside the environment file
+            data[key] = str((path.parent / f).resolve())
     return environment_from_dict(data, str(path))
 
 

@@ -11,6 +11,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from shipsim.environment.bathymetry import NO_BATHYMETRY, Bathymetry, load_bathymetry
 from shipsim.environment.config import Environment
 from shipsim.environment.current_field import NO_FIELD, CurrentField, load_current_field
 from shipsim.environment.waves import WaveField, drift_sum, wave_components, wave_field
@@ -55,10 +56,14 @@ class EnvironmentParams(NamedTuple):
     """Half the channel's bottom width (centreline to each bank line, at the toe), m (0 without banks)."""
     field: CurrentField = NO_FIELD
     """A current field in space and time (:mod:`shipsim.environment.current_field`; none: the uniform current)."""
+    bathymetry: Bathymetry = NO_BATHYMETRY
+    """The water depth under the run (:mod:`shipsim.environment.bathymetry`; none: the uniform water depth)."""
 
 
-def environment_params(environment: Environment, *, draft: float, length: float, seed: int) -> EnvironmentParams:
-    """The kernels' record of ``environment`` for a ship of ``draft`` and ``length`` (m), waves from ``seed``."""
+def environment_params(environment: Environment, *, draft: float, length: float, seed: int,
+                       beam: float = 0.0) -> EnvironmentParams:
+    """The kernels' record of ``environment`` for a ship of ``draft``, ``length`` and ``beam`` (m), waves from
+    ``seed``."""
     env = environment
     c, w = env.current, env.wind
     comps = wave_components(env.waves, seed)
@@ -78,6 +83,9 @@ def environment_params(environment: Environment, *, draft: float, length: float,
         field=NO_FIELD if env.current_field is None else load_current_field(
             env.current_field, sail_crs=env.crs, draft=draft, start_time=env.start_time,
             key="environment.current_field")[0],
+        bathymetry=NO_BATHYMETRY if env.bathymetry is None else load_bathymetry(
+            env.bathymetry, sail_crs=env.crs, tide_m=env.tide_m, length=length, beam=beam,
+            key="environment.bathymetry"),
     )
 
 

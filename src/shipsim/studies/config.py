@@ -92,6 +92,8 @@ class Condition(StrictModel):
         default=None, description="the field's time at the run's start, ISO 8601, or [first, last] (sampled)")
     wind: SampledWind | None = None
     waves: SampledWaves | None = None
+    tide_m: Annotated[Sampled, _within(-30.0, 30.0)] | None = Field(
+        default=None, description="water level above the bathymetry's datum, m, fixed or [low, high] (sampled)")
 
     @model_validator(mode="after")
     def _fixed_or_sampled(self) -> Condition:
@@ -138,8 +140,12 @@ class Channel(StrictModel):
     width: Finite | None = Field(default=None, gt=0.0, description="the whole channel's width, m")
     widths: list[Annotated[float, Field(gt=0.0, allow_inf_nan=False)]] | None = Field(
         default=None, description="one width per leg, m")
-    depth: Finite = Field(gt=0.0, description="water depth, m: every run sails in it (shallow-water terms, squat, "
-                                              "under-keel clearance)")
+    depth: Finite | None = Field(default=None, gt=0.0, description=(
+        "water depth, m: every run sails in it (shallow-water terms, squat, under-keel clearance); with a "
+        "bathymetry the nominal (maintained) depth, default the raster's shallowest along the centreline"))
+    bathymetry: str | None = Field(default=None, description=(
+        "a depth raster (GeoTIFF, NetCDF or any raster rasterio reads), m positive down to its datum, in the "
+        "sailing CRS or its own: the runs sail in the local depth plus the condition's tide_m"))
     banks: Literal["vertical", "sloped"] | None = Field(
         default=None, description="model the channel's edges as banks (bank suction and blockage): vertical walls "
                                   "or sloped banks; None (the default): open water of the channel's depth")
@@ -150,8 +156,18 @@ class Channel(StrictModel):
 
     @model_validator(mode="before")
     @classmethod
+    def _from_files(cls, data: Any) -> Any:
+        """With ``file``: the centreline (and, unless given, the widths) read from it, in the sailing CRS; with
+        ``bathymetry``: the depth, unless given, from it."""
+        data = cls._from_file(data)
+        if isinstance(data, dict) and data.get("bathymetry") is not None:
+            data = _bathymetry_depth(data)
+        elif isinstance(data, dict) and data.get("depth") is None:
+            raise ValueError("give depth (m) or a bathymetry raster")
+        return data
+
+    @classmethod
     def _from_file(cls, data: Any) -> Any:
-        """With ``file``: the centreline (and, unless given, the widths) read from it, in the sailing CRS."""
         if not isinstance(data, dict) or data.get("file") is None:
             return data
         from shipsim.studies.gis import read_channel_file
@@ -217,6 +233,11 @@ class Channel(StrictModel):
                                  f"{problem}")
         return self
 
+    @property
+    def nominal_depth(self) -> float:
+        """The channel's (nominal) water depth, m."""
+        return float(self.depth or 0.0)
+
     def environment_banks(self) -> dict[str, Any] | None:
         """The environment's ``banks`` table for this channel (None when its banks are not modelled)."""
         if self.banks is None:
@@ -238,6 +259,48 @@ class Channel(StrictModel):
     def leg_speeds(self) -> list[float]:
         """The desired speed of each leg, m/s."""
         return list(self.speeds) if self.speeds is not None else [float(self.speed or 0.0)] * self.legs
+
+
+def _bathymetry_depth(data: dict[str, Any]) -> dict[str, Any]:
+    """The channel mapping checked against its bathymetry (it covers the centreline, and has depths everywhere
+    inside the channel: the centreline and its edges every 25 m), with its depth, unless given, the raster's
+    shallowest along the centreline (m below the datum)."""
+    import numpy as np
+
+    from shipsim.environment.bathymetry import depth_along, raster_extent
+
+    path = str(data["bathymetry"])
+    crs = data.get("crs")
+    pts = np.asarray(data.get("centreline") or [], dtype=float)
+    if pts.ndim != 2 or pts.shape[0] < 2:
+        return data
+    x0, y0, x1, y1 = raster_extent(path, crs, "channel.bathymetry")
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    if lo[0] < x0 or hi[0] > x1 or lo[1] < y0 or hi[1] > y1:
+        raise ValueError(f"the bathymetry's grid (x {x0:.1f} to {x1:.1f}, y {y0:.1f} to {y1:.1f} m) does not cover "
+                         f"the channel's centreline (x {lo[0]:.1f} to {hi[0]:.1f}, y {lo[1]:.1f} to {hi[1]:.1f} m)")
+    widths = data.get("widths") or [data.get("width") or 0.0] * (pts.shape[0] - 1)
+    centre, inside = [], []
+    for k in range(pts.shape[0] - 1):
+        a, b = pts[k], pts[k + 1]
+        length = float(np.hypot(*(b - a)))
+        t = (b - a) / length
+        nrm = np.array([-t[1], t[0]])
+        for f in np.linspace(0.0, 1.0, max(2, int(length / 25.0) + 1)):
+            p = a + f * (b - a)
+            centre.append(p)
+            inside += [p + 0.45 * float(widths[k]) * nrm, p - 0.45 * float(widths[k]) * nrm]
+    c = depth_along(path, crs, np.asarray(centre), "channel.bathymetry")
+    e = depth_along(path, crs, np.asarray(inside), "channel.bathymetry")
+    bad = np.flatnonzero(~np.isfinite(np.concatenate([c, e])))
+    if bad.size:
+        p = np.concatenate([np.asarray(centre), np.asarray(inside)])[bad[0]]
+        raise ValueError(f"the bathymetry has no depth (NaN, no data) inside the channel at x {p[0]:.1f}, "
+                         f"y {p[1]:.1f} m ({bad.size} of the points checked every 25 m)")
+    out = dict(data)
+    if out.get("depth") is None:
+        out["depth"] = float(np.min(c))
+    return out
 
 
 class Start(StrictModel):
@@ -292,6 +355,8 @@ class Study(StrictModel):
         for i, c in enumerate(self.conditions):
             if c.current_field is not None:
                 _check_field_covers(self, i, c)
+            if c.tide_m is not None and self.channel.bathymetry is None:
+                raise ValueError(f"conditions.{i}.tide_m needs the channel's bathymetry")
         return self
 
     def with_runs(self, runs: int | None) -> Study:
@@ -340,9 +405,10 @@ def _absolute_paths(data: dict[str, Any], base: Path) -> dict[str, Any]:
 
     out = dict(data)
     if isinstance(out.get("channel"), dict):
-        out["channel"] = {**out["channel"], "file": fix(out["channel"].get("file"))}
-        if out["channel"]["file"] is None:
-            del out["channel"]["file"]
+        out["channel"] = dict(out["channel"])
+        for k in ("file", "bathymetry"):
+            if k in out["channel"]:
+                out["channel"][k] = fix(out["channel"][k])
     if isinstance(out.get("conditions"), list):
         conds = []
         for c in out["conditions"]:

@@ -14,6 +14,11 @@ The place is invented (on the WGS 84 / UTM 31N grid, near 52.0 N 4.0 E), the phy
   at the speed of a shallow-water tidal wave in 20 m of water (sqrt(g h), 14 m/s).  Hourly frames for 13 hours
   from 2026-06-01T00:00Z on a regular 0.005 deg by 0.003 deg grid, ``eastward_sea_water_velocity`` and
   ``northward_sea_water_velocity`` in m s-1.  The cross-current at the entrance is what the study sizes.
+* **Survey** (``survey.tif``, EPSG:32631, 25 m cells, depth positive down to chart datum): a natural seabed
+  deepening from 2 m at the coast to 20 m 3 km offshore (linearly), dry land (no data) behind the coast; the
+  dredged channel and a turning basin (350 m radius) at its end 16 m deep inside their outline, with side slopes
+  of 1:7 down from the seabed (or up from the land)
+  to it, so that inside the coast the channel is a cut between solid banks.
 """
 
 from __future__ import annotations
@@ -41,6 +46,14 @@ M2_PERIOD_S = 12.4206 * 3600.0
 START = "2026-06-01T00:00:00"
 FRAMES = 14
 """Hourly frames: 0 to 13 h."""
+DREDGED_M = 16.0
+"""The channel's dredged depth below chart datum, m."""
+SIDE_SLOPE = 7.0
+"""The dredged channel's side slopes, horizontal per vertical."""
+BASIN_RADIUS_M = 350.0
+"""The turning basin at the channel's end (dredged like the channel), m."""
+CELL_M = 25.0
+"""The survey's cell size, m."""
 
 
 def _channel_polygon() -> object:
@@ -70,8 +83,30 @@ def tidal_current(x: np.ndarray, y: np.ndarray, t: float) -> tuple[np.ndarray, n
     return speed * along[0], speed * along[1]
 
 
-def build(folder: str | Path) -> tuple[Path, Path]:
-    """Write ``approach.gpkg`` and ``flow.nc`` into ``folder``; returns their paths."""
+def _offshore(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Distance offshore of the coastline (negative behind it), m, of UTM 31N points."""
+    a = math.radians(COAST_TOWARD_DEG)
+    rx, ry = x - (ORIGIN[0] + COAST_POINT[0]), y - (ORIGIN[1] + COAST_POINT[1])
+    return -rx * math.cos(a) + ry * math.sin(a)
+
+
+def survey_depth(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The survey's depth below chart datum (m, NaN on land) at UTM 31N points (x, y)."""
+    import shapely
+
+    d = _offshore(x, y)
+    natural = np.where(d >= 0.0, 2.0 + 18.0 * np.clip(d / 3000.0, 0.0, 1.0), np.nan)
+    end = CENTRELINE_M[-1]
+    basin = shapely.Point(ORIGIN[0] + end[0], ORIGIN[1] + end[1]).buffer(BASIN_RADIUS_M, 32)
+    poly = shapely.union(_channel_polygon(), basin)
+    dist = shapely.distance(poly, shapely.points(x.ravel(), y.ravel())).reshape(x.shape)  # 0 inside
+    cut = DREDGED_M - dist / SIDE_SLOPE  # the channel's bottom and its side slopes
+    return np.where(dist == 0.0, DREDGED_M,
+                    np.where(np.isnan(natural), np.where(cut > 0.0, cut, np.nan), np.fmax(natural, cut)))
+
+
+def build(folder: str | Path) -> tuple[Path, Path, Path]:
+    """Write ``approach.gpkg``, ``flow.nc`` and ``survey.tif`` into ``folder``; returns their paths."""
     import pandas as pd
     import pyogrio.raw
     import pyproj
@@ -115,7 +150,22 @@ def build(folder: str | Path) -> tuple[Path, Path]:
     )
     nc = out / "flow.nc"
     ds.to_netcdf(nc, encoding={"time": {"units": "hours since 2026-06-01 00:00:00", "dtype": "float64"}})
-    return gpkg, nc
+    import rasterio
+    from rasterio.transform import Affine
+
+    west, east = ORIGIN[0] - 1500.0, ORIGIN[0] + 10_500.0
+    south, north = ORIGIN[1] - 2500.0, ORIGIN[1] + 3000.0
+    nx, ny = int((east - west) / CELL_M), int((north - south) / CELL_M)
+    cx = west + CELL_M * (np.arange(nx) + 0.5)
+    cy = north - CELL_M * (np.arange(ny) + 0.5)  # rows from north to south
+    depth = survey_depth(*np.meshgrid(cx, cy)).astype(np.float32)
+    tif = out / "survey.tif"
+    with rasterio.open(tif, "w", driver="GTiff", height=ny, width=nx, count=1, dtype="float32", crs=UTM,
+                       transform=Affine(CELL_M, 0.0, west, 0.0, -CELL_M, north), nodata=np.nan,
+                       compress="deflate") as f:
+        f.write(depth, 1)
+        f.update_tags(1, units="m", positive="down", datum="chart datum (demo)")
+    return gpkg, nc, tif
 
 
-__all__ = ["build", "tidal_current"]
+__all__ = ["build", "survey_depth", "tidal_current"]

@@ -195,7 +195,7 @@ def pianc_width(study: Study) -> PiancWidth:
     w_cls = "low" if hs < 1.0 else ("moderate" if hs <= 3.0 else "high")
     add("waves", w_cls, WAVES[w_cls], False, f"H_s {hs:.1f} m")
     add("aids to navigation", p.aids_to_navigation, AIDS[p.aids_to_navigation], False, "design input")
-    h_t = study.channel.depth / vessel.draft
+    h_t = study.channel.nominal_depth / vessel.draft
     add("bottom surface", p.bottom if h_t < 1.5 else "deep (h >= 1.5 T)", BOTTOM[p.bottom] if h_t < 1.5 else 0.0,
         False, f"h/T {h_t:.2f}")
     depth_cls = "deep" if h_t >= 1.5 else ("moderate" if h_t >= 1.25 else "shallow")

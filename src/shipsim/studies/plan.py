@@ -6,9 +6,9 @@
 * Randomness: run ``i`` draws from ``numpy.random.default_rng(SeedSequence([study.seed, i]))``, in this order:
   the start's lateral offset and heading offset (standard normal, scaled), the condition's sampled values in the
   order current (speed, direction), wind (speed, direction), waves (height, period, direction), a current field's
-  start time, each drawn only when it is a range, then the run's own seed (for the waves' phases and the sensor noise,
-  :func:`shipsim.run.component_seeds`).  Any run can therefore be run alone (``--only i``) and gives the same
-  result as in the whole study.
+  start time, the tide, each drawn only when it is a range, then the run's own seed (for the waves' phases and the
+  sensor noise, :func:`shipsim.run.component_seeds`).  Any run can therefore be run alone (``--only i``) and gives
+  the same result as in the whole study.
 """
 
 from __future__ import annotations
@@ -106,6 +106,8 @@ def condition_environment(condition: Condition, rng: np.random.Generator, label:
         data["start_time"] = str(np.datetime_as_string(start, unit="ms")) + "Z"
     elif condition.start_time is not None:
         data["start_time"] = condition.start_time
+    if condition.tide_m is not None:
+        data["tide_m"] = _draw(rng, condition.tide_m)
     return Environment.model_validate(data)
 
 
@@ -155,7 +157,8 @@ def run_scenario(study: Study, index: int) -> tuple[Scenario, int]:
     seed = int(rng.integers(0, 2**62))
     speeds = ch.leg_speeds()
     u0 = study.start.u if study.start.u is not None else speeds[0]
-    n0 = study.start.propeller if study.start.propeller is not None else underway_rev_s(study.vessel, ch.depth, u0)
+    n0 = (study.start.propeller if study.start.propeller is not None
+          else underway_rev_s(study.vessel, ch.nominal_depth, u0))
     time_limit = study.time_limit_s or min(2.0 * passage_time_s(study) + 600.0, 86_400.0)
     c = env.current
     c_speed, c_dir = c.speed, c.direction
@@ -171,8 +174,8 @@ def run_scenario(study: Study, index: int) -> tuple[Scenario, int]:
         "name": f"{study.name}_run{index:05d}",
         "description": f"run {index} of study {study.name!r}, condition {condition.label(cond)!r}",
         "vessel": study.vessel,
-        "environment": {**env.model_dump(mode="json"), "water_depth": ch.depth, "banks": ch.environment_banks(),
-                        "crs": ch.crs},
+        "environment": {**env.model_dump(mode="json"), "water_depth": ch.nominal_depth + env.tide_m,
+                        "banks": ch.environment_banks(), "crs": ch.crs, "bathymetry": ch.bathymetry},
         "initial": {"x": x0 - lateral * math.sin(heading), "y": y0 + lateral * math.cos(heading),
                     "theta": theta0, "u": u0 + u_c, "v": v_c, "propeller": n0},
         "waypoints": [{"x": p[0], "y": p[1], "speed": v} for p, v in zip(ch.centreline[1:], speeds, strict=True)],

@@ -61,7 +61,62 @@ def geometry(summary: StudySummary) -> dict[str, object]:
     if not summary.bins_table.empty:
         out["envelopes"] = {f"{side}_p{q}": envelope_xy(summary, f"{side}_p{q}_m", sign).tolist()
                             for q in (95, 99) for side, sign in (("port", 1.0), ("stbd", -1.0))}
+    grid = _bathymetry_grid(summary)
+    if grid is not None:
+        import contourpy
+
+        gx, gy, sub = grid
+        gen = contourpy.contour_generator(gx, gy, np.where(np.isnan(sub), -1.0, sub))
+        levels = [0.0, *np.arange(2.0, float(np.nanmax(sub)) + 1e-9, 2.0)]
+        out["bathymetry"] = [{"depth_m": float(lv), "lines": [np.asarray(seg).tolist() for seg in gen.lines(lv)]}
+                             for lv in levels]  # depth_m 0: the coastline (dry land on its other side)
+    arrows = _current_grid(summary)
+    if arrows is not None:
+        gx, gy, u, v, name, k = arrows
+        out["currents"] = {"file": name, "frame": k, "x": gx.ravel().tolist(), "y": gy.ravel().tolist(),
+                           "u": u.ravel().tolist(), "v": v.ravel().tolist()}
     return json_safe(out)  # type: ignore[no-any-return]
+
+
+def _bathymetry_grid(summary: StudySummary) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """(x nodes, y nodes, depth below the datum with NaN on land) of the bathymetry around the channel (1.5 km
+    beyond its centreline's box), or None without one."""
+    ch = summary.study.channel
+    if ch.bathymetry is None:
+        return None
+    from shipsim.environment.bathymetry import read_raster
+
+    data, (x0, y0, dx, dy), _ = read_raster(str(ch.bathymetry), ch.crs, "channel.bathymetry")
+    cl = np.asarray(ch.centreline)
+    lo, hi = cl.min(axis=0) - 1500.0, cl.max(axis=0) + 1500.0
+    i0, i1 = (np.clip([(lo[0] - x0) / dx, (hi[0] - x0) / dx], 0, data.shape[1] - 1)).astype(int)
+    j0, j1 = (np.clip([(lo[1] - y0) / dy, (hi[1] - y0) / dy], 0, data.shape[0] - 1)).astype(int)
+    sub = data[j0:j1 + 1, i0:i1 + 1]
+    if sub.shape[0] < 2 or sub.shape[1] < 2:
+        return None
+    return x0 + dx * np.arange(i0, i1 + 1), y0 + dy * np.arange(j0, j1 + 1), sub
+
+
+def _current_grid(summary: StudySummary
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, str, int] | None:
+    """About 25 x 25 arrows of the first current field around the channel at the frame of its strongest current
+    there: (x, y, u east, v north, file name, frame), or None without a field."""
+    cond = next((c for c in summary.study.conditions if c.current_field is not None), None)
+    if cond is None:
+        return None
+    from shipsim.environment.current_field import load_current_field
+    from shipsim.vessel import load_vessel
+
+    cf, _ = load_current_field(str(cond.current_field), sail_crs=summary.study.channel.crs,
+                               draft=load_vessel(summary.study.vessel).draft, start_time=None)
+    cl = np.asarray(summary.study.channel.centreline)
+    lo, hi = cl.min(axis=0) - 1000.0, cl.max(axis=0) + 1000.0
+    step = float(max(hi - lo)) / 25.0
+    gx, gy = np.meshgrid(np.arange(lo[0], hi[0] + step, step), np.arange(lo[1], hi[1] + step, step))
+    i = np.clip(np.rint((gx - cf.x0) / cf.dx).astype(int), 0, cf.u.shape[2] - 1)
+    j = np.clip(np.rint((gy - cf.y0) / cf.dy).astype(int), 0, cf.u.shape[1] - 1)
+    k = int(np.argmax([np.max(np.hypot(cf.u[f][j, i], cf.v[f][j, i])) for f in range(cf.u.shape[0])]))
+    return gx, gy, cf.u[k][j, i], cf.v[k][j, i], Path(str(cond.current_field)).name, k
 
 
 def plot_tracks(summary: StudySummary, path: Path) -> Path:
@@ -81,6 +136,7 @@ def plot_tracks(summary: StudySummary, path: Path) -> Path:
                 xy = envelope_xy(summary, col, side)
                 ax.plot(xy[:, 0], xy[:, 1], style, color="crimson", lw=1.2,
                         label=f"{q} % envelope" if side > 0 else None)
+    _bathymetry_contours(summary, ax)
     _current_arrows(summary, ax)
     ax.set_aspect("equal")
     ax.ticklabel_format(useOffset=False, style="plain")
@@ -90,28 +146,28 @@ def plot_tracks(summary: StudySummary, path: Path) -> Path:
     return save_figure(fig, ax, path)
 
 
-def _current_arrows(summary: StudySummary, ax: plt.Axes) -> None:
-    """Under the tracks, the first current field's arrows (about 25 along the channel) at the frame of its
-    strongest current over the channel's box."""
-    cond = next((c for c in summary.study.conditions if c.current_field is not None), None)
-    if cond is None:
+def _bathymetry_contours(summary: StudySummary, ax: plt.Axes) -> None:
+    """Under the tracks, the bathymetry's depth contours (m below its datum) around the channel, dry land
+    shaded."""
+    grid = _bathymetry_grid(summary)
+    if grid is None:
         return
-    from shipsim.environment.current_field import load_current_field
-    from shipsim.vessel import load_vessel
+    gx, gy, sub = grid
+    ax.contourf(gx, gy, np.isnan(sub).astype(float), levels=[0.5, 1.5], colors=["#e8dcc0"], zorder=0)
+    if np.isfinite(sub).any():
+        levels = np.arange(2.0, float(np.nanmax(sub)) + 1e-9, 2.0)
+        cs = ax.contour(gx, gy, sub, levels=levels, colors="slategray", linewidths=0.5, alpha=0.7, zorder=0)
+        ax.clabel(cs, fontsize=6, fmt="%g m")
 
-    cf, _ = load_current_field(str(cond.current_field), sail_crs=summary.study.channel.crs,
-                               draft=load_vessel(summary.study.vessel).draft, start_time=None)
-    cl = np.asarray(summary.study.channel.centreline)
-    lo, hi = cl.min(axis=0) - 1000.0, cl.max(axis=0) + 1000.0
-    step = float(max(hi - lo)) / 25.0
-    gx, gy = np.meshgrid(np.arange(lo[0], hi[0] + step, step), np.arange(lo[1], hi[1] + step, step))
-    i = np.clip(np.rint((gx - cf.x0) / cf.dx).astype(int), 0, cf.u.shape[2] - 1)
-    j = np.clip(np.rint((gy - cf.y0) / cf.dy).astype(int), 0, cf.u.shape[1] - 1)
-    k = int(np.argmax([np.max(np.hypot(cf.u[f][j, i], cf.v[f][j, i])) for f in range(cf.u.shape[0])]))
-    u, v = cf.u[k][j, i], cf.v[k][j, i]
+
+def _current_arrows(summary: StudySummary, ax: plt.Axes) -> None:
+    """Under the tracks, the first current field's arrows at its strongest frame."""
+    arrows = _current_grid(summary)
+    if arrows is None:
+        return
+    gx, gy, u, v, name, k = arrows
     q = ax.quiver(gx, gy, u, v, color="steelblue", alpha=0.6, width=0.0015, zorder=0)
-    ax.quiverkey(q, 0.9, 1.03, 1.0, f"1 m/s ({cond.current_field and Path(cond.current_field).name}, frame {k})",
-                 labelpos="W", fontproperties={"size": 8})
+    ax.quiverkey(q, 0.9, 1.03, 1.0, f"1 m/s ({name}, frame {k})", labelpos="W", fontproperties={"size": 8})
 
 
 def plot_width(summary: StudySummary, path: Path) -> Path:
@@ -206,7 +262,8 @@ def write_html(summary: StudySummary, figures: dict[str, Path], path: Path) -> P
         ("statuses", ", ".join(f"{k} {v}" for k, v in j["statuses"].items())),
         ("limit cycles / overspeed", f"{j['limit_cycle_runs']} / {j['overspeed_runs']} runs (rudder hard over longer "
                                      "than the Nomoto T; above 115 % of the set speed after the first minute)"),
-        ("channel", f"{s.channel.legs} legs, width {metres(max(s.channel.leg_widths()))}, depth {s.channel.depth:g} m"),
+        ("channel", f"{s.channel.legs} legs, width {metres(max(s.channel.leg_widths()))}, "
+                    f"depth {s.channel.nominal_depth:g} m"),
         ("bank contact", "-" if prob is None else f"{100 * prob:.1f} % of the runs (95 % interval "
                                                  f"{100 * ci[0]:.1f} to {100 * ci[1]:.1f} %)"),
         ("widest 95 % / 99 % envelope", f"{metres(j['max_width_p95_m'])} / {metres(j['max_width_p99_m'])}"),

@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import numpy as np
+
 from shipsim.vessel.banks import NO_BANKS, BankParams
 from shipsim.vessel.config import Vessel
 from shipsim.vessel.shallow import NO_SQUAT, SquatParams
@@ -138,6 +140,10 @@ class WindageParams(NamedTuple):
     """L_pp, m (the moment arm's correction term)."""
 
 
+NO_TABLE = np.zeros((0, 32))
+"""No depth table (a run in one depth; :mod:`shipsim.vessel.depth_table` has the columns)."""
+
+
 class VesselParams(NamedTuple):
     """Everything the simulator's kernels know of a vessel."""
 
@@ -154,6 +160,9 @@ class VesselParams(NamedTuple):
     """Squat at the run's water depth and channel (``squat.active`` False in deep water)."""
     banks: BankParams = NO_BANKS
     """Bank effects at the run's depth (:mod:`shipsim.vessel.banks`; ``banks.active`` False without banks)."""
+    depth_table: np.ndarray = NO_TABLE
+    """The depth-dependent coefficients over T/h for a run over a bathymetry (:mod:`shipsim.vessel.depth_table`;
+    no rows: one depth)."""
 
 
 def vessel_params(vessel: Vessel, squat: SquatParams = NO_SQUAT, banks: BankParams = NO_BANKS) -> VesselParams:

@@ -1,7 +1,7 @@
 /* shipsim viewer: the ship to scale with its rudder, the start point (green), the waypoints (red), the path
  * (yellow), the acceptance circles, the track, a data panel and live plots, over the run's WebSocket; or a
  * finished channel study: its channel edges, centreline, every run's track and the 95 % / 99 % envelopes, with
- * its headline figures.
+ * its headline figures, over its bathymetry's depth contours and its current field's arrows when it has them.
  *
  * Coordinates: local metric, x east, y north, metres from the scenario's origin; theta from east,
  * counterclockwise (shipsim.conventions).  Body frame of the hull outline: forward, port.  A positive rudder
@@ -212,6 +212,24 @@
   }
   function drawStudy() {
     const g = S.study.geometry;
+    for (const c of g.bathymetry || []) { // depth contours under everything (depth 0: the coastline)
+      for (const line of c.lines) stroke(line, c.depth_m === 0 ? "#8a7a50" : "rgba(120, 140, 160, 0.55)",
+                                         c.depth_m === 0 ? 1.5 : 0.7);
+    }
+    if (g.currents) { // the field's arrows at its strongest frame: 1 m/s drawn as a twentieth of the view's span
+      const cur = g.currents, span = Math.min(canvas.clientWidth, canvas.clientHeight) / 20;
+      ctx2d.beginPath();
+      for (let i = 0; i < cur.x.length; i++) {
+        const [px, py] = worldToScreen(cur.x[i], cur.y[i]);
+        const ex = px + cur.u[i] * span, ey = py - cur.v[i] * span;
+        ctx2d.moveTo(px, py); ctx2d.lineTo(ex, ey);
+        const a = Math.atan2(ey - py, ex - px);
+        ctx2d.moveTo(ex, ey); ctx2d.lineTo(ex - 4 * Math.cos(a - 0.4), ey - 4 * Math.sin(a - 0.4));
+        ctx2d.moveTo(ex, ey); ctx2d.lineTo(ex - 4 * Math.cos(a + 0.4), ey - 4 * Math.sin(a + 0.4));
+      }
+      ctx2d.strokeStyle = "rgba(70, 130, 180, 0.6)"; ctx2d.lineWidth = 1; ctx2d.stroke();
+      S.study.drawnCurrents = cur.x.length;
+    }
     stroke(g.edges.port, "#c08040", 2); stroke(g.edges.starboard, "#c08040", 2);
     stroke(g.centreline, "#d4a017", 1.5, [8, 6]);
     let drawn = 0;

@@ -21,6 +21,10 @@ speed, :func:`shipsim.run.pilot_model`), identified from a cold cache in this pr
 ``identification_fraction``: that over the 1-worker study's wall time (goal, issue 19: < 0.05).  ``--autopilot``
 sails the study with another profile than its file's.
 
+``--dask``: the same study once more on a Dask ``LocalCluster`` of 2 single-threaded workers (``run_study(...,
+dask="local")``, the cluster's start included as the pool's is), and ``dask_over_local`` = the 2-worker local
+pool's wall time over the cluster's (goal, issue 21: >= 0.9).
+
     .venv/bin/python benchmarks/study.py [--runs N] [--study NAME_OR_TOML] [--reference-runs M] [--autopilot robust]
 """
 
@@ -82,10 +86,13 @@ def identification_time(study, runs: int) -> tuple[float, int]:
     return time.perf_counter() - t0, len(keys)
 
 
-def timed_study(study, runs: int, workers: int, folder: Path, timeseries: str = "compact") -> tuple[float, int, int]:
-    """(wall s, simulated steps, completed runs) of the whole study on ``workers`` processes."""
+def timed_study(study, runs: int, workers: int, folder: Path, timeseries: str = "compact",
+                dask: str | None = None) -> tuple[float, int, int]:
+    """(wall s, simulated steps, completed runs) of the whole study on ``workers`` processes (or a Dask
+    cluster)."""
     t0 = time.perf_counter()
-    summary = run_study(study, runs=runs, workers=workers, out=folder, progress=False, timeseries=timeseries)
+    summary = run_study(study, runs=runs, workers=workers, out=folder, progress=False, timeseries=timeseries,
+                        dask=dask)
     wall = time.perf_counter() - t0
     steps = sum(int(o.metrics["steps"]) for o in summary.outcomes)
     return wall, steps, len(summary.outcomes)
@@ -102,6 +109,7 @@ def main() -> None:
                     help="how each run's time series is stored (as shipsim study --timeseries)")
     ap.add_argument("--autopilot", choices=["monograph", "robust"], default=None,
                     help="sail the study with this profile (default: the study file's)")
+    ap.add_argument("--dask", action="store_true", help="also on a Dask LocalCluster of 2 workers")
     args = ap.parse_args()
     study = load_study(args.study)
     study = study.with_autopilot(args.autopilot)
@@ -121,6 +129,12 @@ def main() -> None:
         print(f"1 worker:  {done1} runs, {steps1:,} steps in {t1:.2f} s = {steps1 / t1:,.0f} steps/s")
         t2, steps2, done2 = timed_study(study, args.runs, 2, Path(tmp) / "w2", mode)
         print(f"2 workers: {done2} runs, {steps2:,} steps in {t2:.2f} s = {steps2 / t2 / 2:,.0f} steps/s per worker")
+        extra: dict[str, object] = {}
+        if args.dask:
+            td, stepsd, doned = timed_study(study, args.runs, 2, Path(tmp) / "dask", mode, dask="local")
+            print(f"Dask LocalCluster, 2 workers: {doned} runs in {td:.2f} s; local pool / Dask {t2 / td:.3f}")
+            assert stepsd == steps2, "the same study gave other runs on Dask"
+            extra = {"dask_wall_s": round(td, 3), "dask_over_local": round(t2 / td, 3)}
     assert steps1 == steps2, "the same study gave other runs on 2 workers"
     ident_s, models = identification_time(study, args.runs)
     print(f"identification: {models} ship models in {ident_s:.3f} s from a cold cache = {ident_s / t1:.4f} of the "
@@ -136,7 +150,7 @@ def main() -> None:
         "wall_1_worker_s": round(t1, 3), "steps": steps2, "single_run_steps_per_s": round(single),
         "baseline_steps_per_s": round(baseline), "ratio_to_baseline": round(steps1 / t1 / baseline, 4),
         "autopilot": study.autopilot, "identification_s": round(ident_s, 4), "identification_models": models,
-        "identification_fraction": round(ident_s / t1, 5),
+        "identification_fraction": round(ident_s / t1, 5), **extra,
     }))
 
 

@@ -168,7 +168,7 @@ def test_a_lonlat_study_over_a_raster_in_a_tidal_field_writes_its_report_and_geo
     n = 240
     cx = west + 25.0 * (np.arange(n) + 0.5)
     cy = north - 25.0 * (np.arange(n) + 0.5)
-    gx, gy = np.meshgrid(cx, cy)
+    _, gy = np.meshgrid(cx, cy)
     depth = 14.0 + 4.0 * np.tanh((gy - pts[0, 1]) / 800.0)  # deepening to the north
     depth[gy < pts[0, 1] - 1500.0] = np.nan  # land in the south, away from the channel
     with rasterio.open(tmp_path / "survey.tif", "w", driver="GTiff", height=n, width=n, count=1, dtype="float64",

@@ -1,8 +1,8 @@
 """Bathymetry: a surveyed depth raster under the run, sampled by the kernels (the local depth at every step).
 
-A raster (GeoTIFF or anything else rasterio/GDAL reads, NetCDF grids included) holds the depth **positive down**
-to its datum, m; the water level above that datum (``tide_m``) is added, so the kernels see the water depth
-h(x, y) = depth + tide.  Cells at or above the water (h <= 0) and no-data cells outside the channel are dry: a
+A raster (GeoTIFF or anything else rasterio/GDAL reads, NetCDF grids included; or an S-57 chart cell, ``.000``,
+gridded by :func:`shipsim.environment.chart.chart_grid`) holds the depth **positive down** to its datum, m; the
+water level above that datum (``tide_m``) is added, so the kernels see the water depth h(x, y) = depth + tide.  Cells at or above the water (h <= 0) and no-data cells outside the channel are dry: a
 hull over them grounds.  The raster is read once per (file, sailing CRS, tide) into a :class:`Bathymetry`
 record: a north-up regular grid of cell centres in the sailing CRS (reprojected bilinearly by rasterio when the
 file is in another CRS, at its own resolution).  :func:`depth_at` is bilinear inside the grid and takes the edge
@@ -90,6 +90,10 @@ def read_raster(path: str, sail_crs: str | None, key: str = "bathymetry"
     import rasterio
     from rasterio.warp import Resampling, calculate_default_transform, reproject
 
+    if str(path).lower().endswith(".000"):  # an ENC cell: its depth areas, soundings and dredged areas
+        from shipsim.environment.chart import chart_grid
+
+        return chart_grid(str(path), sail_crs, key)
     if not Path(path).is_file():
         raise ConfigError(f"{key}: no such file: {path}")
     try:

@@ -144,8 +144,13 @@ class Channel(StrictModel):
         "water depth, m: every run sails in it (shallow-water terms, squat, under-keel clearance); with a "
         "bathymetry the nominal (maintained) depth, default the raster's shallowest along the centreline"))
     bathymetry: str | None = Field(default=None, description=(
-        "a depth raster (GeoTIFF, NetCDF or any raster rasterio reads), m positive down to its datum, in the "
-        "sailing CRS or its own: the runs sail in the local depth plus the condition's tide_m"))
+        "a depth raster (GeoTIFF, NetCDF or any raster rasterio reads, or an S-57 cell), m positive down to its "
+        "datum, in the sailing CRS or its own: the runs sail in the local depth plus the condition's tide_m"))
+    chart: str | None = Field(default=None, description=(
+        "an ENC cell (S-57 .000): its dredged area is the channel polygon (the leg widths) and its DRVAL1 the "
+        "depth, and the cell the bathymetry, each unless given (shipsim.environment.chart)"))
+    dredged_area: str | None = Field(default=None, description="the chart's dredged area: its OBJNAM, LNAM or "
+                                                               "FIDN (default: the only one)")
     banks: Literal["vertical", "sloped"] | None = Field(
         default=None, description="model the channel's edges as banks (bank suction and blockage): vertical walls "
                                   "or sloped banks; None (the default): open water of the channel's depth")
@@ -160,6 +165,8 @@ class Channel(StrictModel):
         """With ``file``: the centreline (and, unless given, the widths) read from it, in the sailing CRS; with
         ``bathymetry``: the depth, unless given, from it."""
         data = cls._from_file(data)
+        if isinstance(data, dict) and data.get("chart") is not None:
+            data = _from_chart(data)
         if isinstance(data, dict) and data.get("bathymetry") is not None:
             data = _bathymetry_depth(data)
         elif isinstance(data, dict) and data.get("depth") is None:
@@ -259,6 +266,29 @@ class Channel(StrictModel):
     def leg_speeds(self) -> list[float]:
         """The desired speed of each leg, m/s."""
         return list(self.speeds) if self.speeds is not None else [float(self.speed or 0.0)] * self.legs
+
+
+def _from_chart(data: dict[str, Any]) -> dict[str, Any]:
+    """The channel mapping with, unless given, its widths from the chart's dredged area, its depth from that
+    area's DRVAL1 and its bathymetry the chart."""
+    import numpy as np
+
+    from shipsim.environment.chart import dredged_area
+    from shipsim.studies.gis import leg_widths
+
+    if data.get("crs") is None:
+        raise ValueError("chart: give crs, the projected CRS the centreline is in (or a channel file, whose CRS "
+                         "or UTM zone is then sailed in)")
+    pts = np.asarray(data.get("centreline") or [], dtype=float)
+    poly, depth = dredged_area(str(data["chart"]), data.get("dredged_area"), str(data["crs"]), "channel.chart")
+    out = dict(data)
+    if out.get("width") is None and out.get("widths") is None and pts.ndim == 2 and pts.shape[0] >= 2:
+        out["widths"] = leg_widths(pts, poly, "channel.chart")
+    if out.get("depth") is None:
+        out["depth"] = depth
+    if out.get("bathymetry") is None:
+        out["bathymetry"] = out["chart"]
+    return out
 
 
 def _bathymetry_depth(data: dict[str, Any]) -> dict[str, Any]:
@@ -406,7 +436,7 @@ def _absolute_paths(data: dict[str, Any], base: Path) -> dict[str, Any]:
     out = dict(data)
     if isinstance(out.get("channel"), dict):
         out["channel"] = dict(out["channel"])
-        for k in ("file", "bathymetry"):
+        for k in ("file", "bathymetry", "chart"):
             if k in out["channel"]:
                 out["channel"][k] = fix(out["channel"][k])
     if isinstance(out.get("conditions"), list):

@@ -113,8 +113,9 @@ def read_channel_file(path: str, layer: str | None, centreline_where: str | None
     return pts.tolist(), widths, f"{auth[0]}:{auth[1]}" if auth else target.to_wkt()
 
 
-def leg_widths(pts: np.ndarray, polygon: Any) -> list[float]:
-    """Each leg's narrowest width (m) of ``polygon`` across the centreline ``pts`` (float64[n, 2])."""
+def leg_widths(pts: np.ndarray, polygon: Any, key: str = "channel.file") -> list[float]:
+    """Each leg's narrowest width (m) of ``polygon`` across the centreline ``pts`` (float64[n, 2]); errors name
+    ``key``."""
     import shapely
 
     if not polygon.is_valid:
@@ -137,7 +138,7 @@ def leg_widths(pts: np.ndarray, polygon: Any) -> list[float]:
             if pieces:
                 best = min(best, float(pieces[0].length))
         if not np.isfinite(best):
-            raise ConfigError(f"channel.file: leg {k + 1} of the centreline lies outside the channel polygon")
+            raise ConfigError(f"{key}: leg {k + 1} of the centreline lies outside the channel polygon")
         out.append(best)
     return out
 

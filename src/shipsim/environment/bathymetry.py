@@ -2,11 +2,11 @@
 
 A raster (GeoTIFF or anything else rasterio/GDAL reads, NetCDF grids included; or an S-57 chart cell, ``.000``,
 gridded by :func:`shipsim.environment.chart.chart_grid`) holds the depth **positive down** to its datum, m; the
-water level above that datum (``tide_m``) is added, so the kernels see the water depth h(x, y) = depth + tide.  Cells at or above the water (h <= 0) and no-data cells outside the channel are dry: a
-hull over them grounds.  The raster is read once per (file, sailing CRS, tide) into a :class:`Bathymetry`
-record: a north-up regular grid of cell centres in the sailing CRS (reprojected bilinearly by rasterio when the
-file is in another CRS, at its own resolution).  :func:`depth_at` is bilinear inside the grid and takes the edge
-value outside it.
+water level above that datum (``tide_m``) is added, so the kernels see the water depth h(x, y) = depth + tide.
+Cells at or above the water (h <= 0) and no-data cells outside the channel are dry: a hull over them grounds.  The
+raster is read once per (file, sailing CRS, tide) into a :class:`Bathymetry` record: a north-up regular grid of
+cell centres in the sailing CRS (reprojected bilinearly by rasterio when the file is in another CRS, at its own
+resolution).  :func:`depth_at` is bilinear inside the grid and takes the edge value outside it.
 
 What the kernels do with it (docs/vessel-model.md, "Bathymetry"): the hull, propeller and rudder coefficients
 and Romisch's squat at the local h/T at midship (:mod:`shipsim.vessel.depth_table`), and ``grounded`` when the

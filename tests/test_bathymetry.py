@@ -145,3 +145,10 @@ def test_a_study_over_a_bathymetry_validates_its_raster(tmp_path: Path) -> None:
         environment_from_dict({"bathymetry": str(tmp_path / "none.tif")})
     with pytest.raises(ConfigError, match=r"tide_m .* needs a bathymetry"):
         environment_from_dict({"tide_m": 1.0})
+    with pytest.raises(ConfigError, match="not both"):  # a fixed environment takes no sampled tide
+        study_from_dict({**base, "conditions": [{"environment": "calm", "tide_m": 1.0}]})
+    # the model itself (what scenario files and the Python API validate) gives a bathymetry its nominal depth
+    from shipsim.environment import Environment
+
+    env = Environment.model_validate({"bathymetry": str(f), "tide_m": 1.0})
+    assert env.water_depth == 15.0 and env.is_shallow

@@ -82,12 +82,15 @@ def build_autopilot(scenario: Scenario, vessel: Vessel, sensor_seed: int) -> Aut
     ap = scenario.autopilot
     try:
         if ap.profile == "robust":
-            cur = scenario.environment_config().current
+            from shipsim.environment.current_field import environment_current
+
+            init = scenario.initial
+            ce, cn = environment_current(scenario.environment_config(), vessel.draft, np.array([init.x]),
+                                         np.array([init.y]), np.array([0.0]))  # a field's: at the start
             return RobustAutopilot.from_settings(
                 vessel, pilot_model(scenario, vessel), scenario.waypoint_array(), R_w_final=scenario.R_w_final,
                 sensor_noise=scenario.sensor_noise, seed=sensor_seed, dt=scenario.dt,
-                end_at_final_line=ap.end_at_final_line,
-                current=(cur.speed * math.cos(cur.direction), cur.speed * math.sin(cur.direction)))
+                end_at_final_line=ap.end_at_final_line, current=(float(ce[0]), float(cn[0])))
         return Autopilot.from_settings(
             vessel, scenario.waypoint_array(), R_w=scenario.R_w, R_w_final=scenario.R_w_final,
             sensor_noise=scenario.sensor_noise, seed=sensor_seed, R_los=ap.R_los, yaw_Kp=ap.yaw_Kp,
@@ -493,9 +496,16 @@ def pilot_figures(ts: pd.DataFrame, scenario: Scenario) -> dict[str, Any]:
     except InputError:  # too fast for the depth (it grounds in the identification): its deep-water model
         model = identify_manoeuvring(vessel)
     nomoto_T = model.T(float(np.mean(wp[1:, 2])))
-    cur = scenario.environment_config().current
+    from shipsim.environment.current_field import environment_current
+
     theta = ts["theta"].to_numpy()
-    surge_water = ts["u"].to_numpy() - cur.speed * np.cos(cur.direction - theta)  # surge through the water
+    env = scenario.environment_config()
+    if env.current_field is None:
+        cur = env.current
+        surge_water = ts["u"].to_numpy() - cur.speed * np.cos(cur.direction - theta)  # surge through the water
+    else:  # the field's current along the track
+        ce, cn = environment_current(env, vessel.draft, ts["x"].to_numpy(), ts["y"].to_numpy(), ts["time"].to_numpy())
+        surge_water = ts["u"].to_numpy() - (ce * np.cos(theta) + cn * np.sin(theta))
     out.update(limits(ts["time"].to_numpy(), ts["rudder"].to_numpy(), surge_water, set_speed,
                       vessel.rudder.max_angle, nomoto_T, ended=True))
     return out

@@ -420,6 +420,9 @@ def plant_params(vessel: Vessel, environment: Environment, seed: int) -> PlantPa
     is.  Raises :class:`InputError` for a depth not above the draught or a channel narrower than the beam; warns
     (:class:`~shipsim.vessel.shallow.ConfinedWaterWarning`) where the ship or the depth leave a method's range.
     """
+    if environment.bathymetry is not None and not environment.is_shallow:
+        raise InputError("environment.bathymetry needs a finite water_depth (the nominal depth; "
+                         "environment_from_dict sets the raster's median)")
     ep = environment_params(environment, draft=vessel.draft, length=vessel.L_pp, seed=seed, beam=vessel.beam)
     if not environment.is_shallow:
         return PlantParams(vessel=vessel_params(vessel), environment=ep)
@@ -436,6 +439,8 @@ def plant_params(vessel: Vessel, environment: Environment, seed: int) -> PlantPa
     squat = squat_params(vessel, depth, environment.channel_area, environment.channel_surface_width,
                          environment.current.speed)
     bank_record = NO_BANKS if banks is None else bank_params(vessel, depth)
+    if environment.current_field is not None:  # the current varies: no speed bound screens the clearance check
+        squat = squat._replace(screen_sq=0.0)
     vp = vessel_params(shallow_water_vessel(vessel, depth), squat, bank_record)
     if environment.bathymetry is not None:  # the local depth at every step: the coefficients tabled over T/h
         vp = vp._replace(squat=squat._replace(screen_sq=0.0), depth_table=_depth_table(vessel.model_dump_json()))

@@ -189,6 +189,27 @@ class Environment(StrictModel):
     tide_m: float = Field(default=0.0, ge=-30.0, le=30.0, allow_inf_nan=False,
                           description="water level above the bathymetry's datum, m")
 
+    @model_validator(mode="before")
+    @classmethod
+    def _nominal_depth(cls, data: object) -> object:
+        """With a ``bathymetry`` and no ``water_depth``: the raster's median wet depth plus ``tide_m``."""
+        if not isinstance(data, dict):
+            return data
+        if data.get("tide_m") not in (None, 0.0) and data.get("bathymetry") is None:
+            raise ValueError("tide_m (the water level above a bathymetry's datum) needs a bathymetry")
+        if data.get("bathymetry") is not None and data.get("water_depth") in (None, math.inf, "inf"):
+            import numpy as np
+
+            from shipsim.environment.bathymetry import read_raster
+
+            raw, _, _ = read_raster(str(data["bathymetry"]), data.get("crs"), "environment.bathymetry")
+            wet = raw[np.isfinite(raw)] + float(data.get("tide_m") or 0.0)
+            wet = wet[wet > 0.0]
+            if not wet.size:
+                raise ValueError(f"bathymetry {data['bathymetry']}: no wet cell (every depth is no data or dry)")
+            data = {**data, "water_depth": float(np.median(wet))}
+        return data
+
     @model_validator(mode="after")
     def _banks_need_depth(self) -> Environment:
         if self.banks is not None and not math.isfinite(self.water_depth):
@@ -247,22 +268,7 @@ class Environment(StrictModel):
 
 
 def environment_from_dict(data: dict[str, object], source: str = "<dict>") -> Environment:
-    """Validate an environment mapping; raises :class:`ConfigError` naming every bad or unknown field.  With a
-    ``bathymetry`` and no ``water_depth``, the nominal depth is the raster's median wet depth plus ``tide_m``."""
-    if data.get("tide_m") not in (None, 0.0) and data.get("bathymetry") is None:
-        from shipsim.errors import ConfigError
-
-        raise ConfigError(f"{source}: tide_m (the water level above a bathymetry's datum) needs a bathymetry")
-    if data.get("bathymetry") is not None and data.get("water_depth") in (None, math.inf):
-        import numpy as np
-
-        from shipsim.environment.bathymetry import read_raster
-
-        raw, _, _ = read_raster(str(data["bathymetry"]), data.get("crs"), "environment.bathymetry")  # type: ignore[arg-type]
-        wet = raw[np.isfinite(raw)] + float(data.get("tide_m", 0.0) or 0.0)  # type: ignore[arg-type]
-        wet = wet[wet > 0.0]
-        if wet.size:
-            data = {**data, "water_depth": float(np.median(wet))}
+    """Validate an environment mapping; raises :class:`ConfigError` naming every bad or unknown field."""
     return validate(Environment, data, "environment file", source)
 
 

@@ -70,7 +70,7 @@ def _cell(q: float, n: int) -> tuple[int, float, float]:
     """(index of the cell's first node, fraction inside it, 1.0 inside the grid or 0.0 clamped at its edge)
     of the grid coordinate ``q`` (in spacings from the first node) on ``n`` nodes."""
     inside = 1.0
-    if q < 0.0:
+    if not q >= 0.0:  # below the grid, or NaN (a diverging stage): the first node
         q = 0.0
         inside = 0.0
     elif q > n - 1.0:
@@ -325,6 +325,8 @@ def _resample(ua: np.ndarray, va: np.ndarray, xs: np.ndarray, ys: np.ndarray, sr
     dy = (y_hi - y_lo) / (ny - 1)
     tx, ty = np.meshgrid(x_lo + dx * np.arange(nx), y_lo + dy * np.arange(ny))
     lon, lat = inv.transform(tx, ty)
+    if src.is_geographic and xs.max() > 180.0:  # a grid in 0-360 degrees east (global models)
+        lon = np.mod(lon, 360.0)
     # the direction of true north at each node: a small step north in the file's coordinates, in the sailing frame
     eps = 1e-3 * float(ys[1] - ys[0])
     nx2, ny2 = fwd.transform(lon, lat + eps)
@@ -340,6 +342,31 @@ def _resample(ua: np.ndarray, va: np.ndarray, xs: np.ndarray, ys: np.ndarray, sr
         out_u[k] = fe * east_x + fn * north_x
         out_v[k] = fe * east_y + fn * north_y
     return out_u, out_v, (x_lo, y_lo, dx, dy)
+
+
+@numba.njit(cache=True)
+def sample_series(f: CurrentField, x: np.ndarray, y: np.ndarray, t: np.ndarray, east: np.ndarray,
+                  north: np.ndarray) -> None:
+    """The field's current (m/s) at every (x, y, t) of a track into ``east`` and ``north``."""
+    for i in range(x.shape[0]):
+        ce, cn = sample(f, x[i], y[i], t[i])[:2]
+        east[i] = ce
+        north[i] = cn
+
+
+def environment_current(env: Any, draft: float, x: np.ndarray, y: np.ndarray, t: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """The current (east, north m/s) of an :class:`~shipsim.environment.config.Environment` along a track: its
+    field's there and then, or its uniform current."""
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    if env.current_field is None:
+        c = env.current
+        return np.full(x.shape, c.speed * math.cos(c.direction)), np.full(x.shape, c.speed * math.sin(c.direction))
+    cf, _ = load_current_field(str(env.current_field), sail_crs=env.crs, draft=draft, start_time=env.start_time)
+    east, north = np.empty(x.shape), np.empty(x.shape)
+    sample_series(cf, x, np.ascontiguousarray(y, dtype=np.float64), np.ascontiguousarray(t, dtype=np.float64),
+                  east, north)
+    return east, north
 
 
 def load_current_field(path: str, *, sail_crs: str | None, draft: float, start_time: str | None,
@@ -381,4 +408,5 @@ def field_time_range(path: str, key: str = "current_field") -> tuple[np.datetime
         return t[0], t[-1]
 
 
-__all__ = ["NO_FIELD", "CurrentField", "FieldInfo", "field_time_range", "load_current_field", "parse_time", "sample"]
+__all__ = ["NO_FIELD", "CurrentField", "FieldInfo", "environment_current", "field_time_range", "load_current_field",
+           "parse_time", "sample", "sample_series"]

@@ -98,9 +98,9 @@ class Condition(StrictModel):
     @model_validator(mode="after")
     def _fixed_or_sampled(self) -> Condition:
         if self.environment is not None and any(s is not None for s in (self.current, self.wind, self.waves,
-                                                                        self.current_field)):
-            raise ValueError("give either environment (fixed) or current/current_field/wind/waves (sampled), "
-                             "not both")
+                                                                        self.current_field, self.tide_m)):
+            raise ValueError("give either environment (fixed) or current/current_field/wind/waves/tide_m "
+                             "(sampled), not both")
         if self.current is not None and self.current_field is not None:
             raise ValueError("give either current (uniform) or current_field (a field file), not both")
         if self.start_time is not None:
@@ -164,6 +164,8 @@ class Channel(StrictModel):
     def _from_files(cls, data: Any) -> Any:
         """With ``file``: the centreline (and, unless given, the widths) read from it, in the sailing CRS; with
         ``bathymetry``: the depth, unless given, from it."""
+        if isinstance(data, dict) and data.get("crs") is not None:
+            _check_projected(str(data["crs"]))  # before the files are read in it
         data = cls._from_file(data)
         if isinstance(data, dict) and data.get("chart") is not None:
             data = _from_chart(data)
@@ -177,12 +179,16 @@ class Channel(StrictModel):
     def _from_file(cls, data: Any) -> Any:
         if not isinstance(data, dict) or data.get("file") is None:
             return data
+        import numpy as np
+
         from shipsim.studies.gis import read_channel_file
 
         pts, widths, crs = read_channel_file(str(data["file"]), data.get("layer"), data.get("centreline_where"),
                                              data.get("polygon_layer"), data.get("polygon_where"), data.get("crs"))
         out = dict(data)
-        if out.get("centreline") not in (None, pts):
+        given = out.get("centreline")
+        if given is not None and not (np.shape(given) == np.shape(pts) and np.allclose(given, pts, rtol=0.0,
+                                                                                     atol=1e-6)):
             raise ValueError("give either file (the centreline read from it) or centreline, not both")
         out["centreline"] = pts
         out["crs"] = crs
@@ -196,17 +202,7 @@ class Channel(StrictModel):
     @field_validator("crs")
     @classmethod
     def _projected(cls, crs: str | None) -> str | None:
-        if crs is None:
-            return None
-        import pyproj
-
-        try:
-            c = pyproj.CRS.from_user_input(crs)
-        except pyproj.exceptions.CRSError as exc:
-            raise ValueError(f"{crs!r} is not a CRS pyproj knows: {exc}") from exc
-        if not c.is_projected:
-            raise ValueError(f"{crs!r} is not projected: a channel is sailed in metres (a UTM zone, a national grid)")
-        return crs
+        return _check_projected(crs)
 
     @field_validator("centreline")
     @classmethod
@@ -268,6 +264,21 @@ class Channel(StrictModel):
         return list(self.speeds) if self.speeds is not None else [float(self.speed or 0.0)] * self.legs
 
 
+def _check_projected(crs: str | None) -> str | None:
+    """``crs`` when pyproj knows it and it is projected; ValueError otherwise."""
+    if crs is None:
+        return None
+    import pyproj
+
+    try:
+        c = pyproj.CRS.from_user_input(crs)
+    except pyproj.exceptions.CRSError as exc:
+        raise ValueError(f"{crs!r} is not a CRS pyproj knows: {exc}") from exc
+    if not c.is_projected:
+        raise ValueError(f"{crs!r} is not projected: a channel is sailed in metres (a UTM zone, a national grid)")
+    return crs
+
+
 def _from_chart(data: dict[str, Any]) -> dict[str, Any]:
     """The channel mapping with, unless given, its widths from the chart's dredged area, its depth from that
     area's DRVAL1 and its bathymetry the chart."""
@@ -310,6 +321,8 @@ def _bathymetry_depth(data: dict[str, Any]) -> dict[str, Any]:
         raise ValueError(f"the bathymetry's grid (x {x0:.1f} to {x1:.1f}, y {y0:.1f} to {y1:.1f} m) does not cover "
                          f"the channel's centreline (x {lo[0]:.1f} to {hi[0]:.1f}, y {lo[1]:.1f} to {hi[1]:.1f} m)")
     widths = data.get("widths") or [data.get("width") or 0.0] * (pts.shape[0] - 1)
+    if len(widths) != pts.shape[0] - 1:  # the per-leg check reports it
+        return data
     centre, inside = [], []
     for k in range(pts.shape[0] - 1):
         a, b = pts[k], pts[k + 1]

@@ -11,7 +11,7 @@ The place is invented (on the WGS 84 / UTM 31N grid, near 52.0 N 4.0 E), the phy
   toward 20 deg east of north that passes through the channel's inner bend: the flood sets toward 20 deg, the ebb
   back; its amplitude is 1.1 m/s offshore, falling off toward the coast as 1 - exp(-d / 1.5 km) with d the
   distance offshore (0.15 m/s at the coast), and 0.15 exp(d / 0.5 km) inside it; its phase travels up the coast
-  at the speed of a shallow-water tidal wave in 20 m of water (sqrt(g h), 14 m/s).  Hourly frames for 13 hours
+  at the speed of a shallow-water tidal wave in 20 m of water (sqrt(g h), 14 m/s).  Hourly frames for 14 hours
   from 2026-06-01T00:00Z on a regular 0.005 deg by 0.003 deg grid, ``eastward_sea_water_velocity`` and
   ``northward_sea_water_velocity`` in m s-1.  The cross-current at the entrance is what the study sizes.
 * **Survey** (``survey.tif``, EPSG:32631, 25 m cells, depth positive down to chart datum): a natural seabed
@@ -44,8 +44,8 @@ AMPLITUDE = 1.1
 """The tidal stream's amplitude offshore, m/s."""
 M2_PERIOD_S = 12.4206 * 3600.0
 START = "2026-06-01T00:00:00"
-FRAMES = 14
-"""Hourly frames: 0 to 13 h."""
+FRAMES = 15
+"""Hourly frames: 0 to 14 h (the last run starts at 12:25 and sails for about 40 min)."""
 DREDGED_M = 16.0
 """The channel's dredged depth below chart datum, m."""
 SIDE_SLOPE = 7.0

@@ -21,7 +21,7 @@ import numpy as np
 
 from shipsim.environment import Environment, load_environment
 from shipsim.scenario import Scenario, scenario_from_dict
-from shipsim.studies.config import Condition, Study
+from shipsim.studies.config import Channel, Condition, Study
 
 
 @functools.lru_cache(maxsize=64)
@@ -84,8 +84,10 @@ def _fixed_environment(name: str) -> Environment:
     return load_environment(name)
 
 
-def condition_environment(condition: Condition, rng: np.random.Generator, label: str) -> Environment:
-    """The environment one run meets under ``condition`` (its ranges drawn from ``rng``)."""
+def condition_environment(condition: Condition, rng: np.random.Generator, label: str,
+                          channel: Channel | None = None) -> Environment:
+    """The environment one run meets under ``condition`` (its ranges drawn from ``rng``); with the study's
+    ``channel``, over its bathymetry (if it has one) in its CRS."""
     if condition.environment is not None:
         return _fixed_environment(condition.environment)
     data: dict[str, Any] = {"name": label}
@@ -108,6 +110,9 @@ def condition_environment(condition: Condition, rng: np.random.Generator, label:
         data["start_time"] = condition.start_time
     if condition.tide_m is not None:
         data["tide_m"] = _draw(rng, condition.tide_m)
+    if channel is not None and channel.bathymetry is not None:
+        data.update(bathymetry=channel.bathymetry, crs=channel.crs,
+                    water_depth=channel.nominal_depth + float(data.get("tide_m", 0.0)))
     return Environment.model_validate(data)
 
 
@@ -153,7 +158,7 @@ def run_scenario(study: Study, index: int) -> tuple[Scenario, int]:
     lateral = study.start.lateral_sd_m * float(rng.standard_normal())
     dheading = math.radians(study.start.heading_sd_deg) * float(rng.standard_normal())
     condition = study.conditions[cond]
-    env = condition_environment(condition, rng, condition.label(cond))
+    env = condition_environment(condition, rng, condition.label(cond), ch)
     seed = int(rng.integers(0, 2**62))
     speeds = ch.leg_speeds()
     u0 = study.start.u if study.start.u is not None else speeds[0]
@@ -175,7 +180,8 @@ def run_scenario(study: Study, index: int) -> tuple[Scenario, int]:
         "description": f"run {index} of study {study.name!r}, condition {condition.label(cond)!r}",
         "vessel": study.vessel,
         "environment": {**env.model_dump(mode="json"), "water_depth": ch.nominal_depth + env.tide_m,
-                        "banks": ch.environment_banks(), "crs": ch.crs, "bathymetry": ch.bathymetry},
+                        "banks": ch.environment_banks(), "crs": ch.crs or env.crs,
+                        "bathymetry": ch.bathymetry or env.bathymetry},
         "initial": {"x": x0 - lateral * math.sin(heading), "y": y0 + lateral * math.cos(heading),
                     "theta": theta0, "u": u0 + u_c, "v": v_c, "propeller": n0},
         "waypoints": [{"x": p[0], "y": p[1], "speed": v} for p, v in zip(ch.centreline[1:], speeds, strict=True)],

@@ -138,7 +138,7 @@ def test_bad_gis_inputs_are_clear_errors(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="not both"):
         study_from_dict(_study({"file": str(f), "layer": "centreline", "width": 200.0,
                                 "centreline": [[0.0, 0.0], [1000.0, 0.0]]}))
-    with pytest.raises(ConfigError, match="EPSG:99999.* is not a CRS pyproj knows"):
+    with pytest.raises(ConfigError, match=r"EPSG:99999.* is not a CRS pyproj knows"):
         study_from_dict(_study({"file": str(f), "layer": "centreline", "width": 200.0, "crs": "EPSG:99999"}))
     with pytest.raises(ConfigError, match="is not projected"):
         study_from_dict(_study({"file": str(f), "layer": "centreline", "width": 200.0, "crs": "EPSG:4326"}))

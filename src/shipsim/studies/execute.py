@@ -51,7 +51,7 @@ from typing import Any
 from shipsim.errors import InputError, ShipsimError
 from shipsim.status import RunStatus
 from shipsim.studies.config import Study
-from shipsim.studies.outcome import TIMESERIES_MODES, RunOutcome, compute_run
+from shipsim.studies.outcome import TIMESERIES_MODES, RunOutcome, compute_run, timeseries_bytes
 from shipsim.studies.stats import StudySummary, summarize
 from shipsim.studies.store import StudyFolder, default_folder, write_atomic
 
@@ -125,15 +125,21 @@ def _pool_task(index: int) -> RunOutcome | RunFailure:
     return dataclasses.replace(outcome, timeseries=None)
 
 
-def _dask_task(compute: ComputeRun, study: Study, index: int) -> RunOutcome | RunFailure:
-    """Compute run ``index`` on a Dask worker; the whole outcome goes back (the folder may not be reachable)."""
+def _dask_task(compute: ComputeRun, study: Study, index: int, timeseries: str
+               ) -> tuple[RunOutcome, bytes | None] | RunFailure:
+    """Compute run ``index`` on a Dask worker; the outcome goes back without its time series, which the worker
+    encodes as the Parquet file the study stores (the folder may not be reachable from the worker; the bytes are
+    a quarter of the pickled float64 series in the default compact form, and the parent only writes them)."""
     try:
         outcome = compute(study, index)
     except Exception as exc:
         return RunFailure(index, f"{type(exc).__name__}: {exc}")
     if outcome.status is RunStatus.ERROR:
         return RunFailure(index, outcome.message or "the run could not be computed")
-    return outcome
+    encoded = None
+    if outcome.timeseries is not None and timeseries != "none":
+        encoded = timeseries_bytes(outcome.timeseries, timeseries)
+    return dataclasses.replace(outcome, timeseries=None), encoded
 
 
 # ---- parent side -----------------------------------------------------------------------------------------------
@@ -152,8 +158,8 @@ class _Collector:
         self.computed = 0
         """Runs computed (and stored) by this call."""
 
-    def done(self, result: RunOutcome | RunFailure, *, store: bool = False) -> None:
-        """A run ended: ``store`` it first when the worker did not (Dask)."""
+    def done(self, result: RunOutcome | RunFailure, *, store: bool = False, encoded: bytes | None = None) -> None:
+        """A run ended: ``store`` it first when the worker did not (Dask: its series ``encoded`` as Parquet)."""
         if isinstance(result, RunFailure):
             if result.fatal:
                 raise ShipsimError(result.reason)
@@ -161,7 +167,7 @@ class _Collector:
             self.bar.advance(failed=True)
             return
         if store:
-            self.folder.store(result, self.timeseries)
+            result.write(self.folder.runs_dir, self.timeseries, encoded)
             result = dataclasses.replace(result, timeseries=None)
         self.outcomes[result.index] = result
         self.failed.pop(result.index, None)
@@ -330,7 +336,7 @@ def _run_dask(study: Study, todo: Iterable[int], address: str, workers: int, max
         def submit() -> None:
             while queue and len(futures) < 2 * slots:
                 index = queue.popleft()
-                fut = client.submit(_dask_task, compute, study, index, pure=False,
+                fut = client.submit(_dask_task, compute, study, index, collect.timeseries, pure=False,
                                     key=f"shipsim-study-{study.name}-{index:05d}-{os.getpid()}-{time.time_ns()}")
                 futures[fut] = index
                 ready.add(fut)
@@ -338,14 +344,16 @@ def _run_dask(study: Study, todo: Iterable[int], address: str, workers: int, max
         submit()
         for fut in ready:
             index = futures.pop(fut)
+            encoded = None
             try:
-                result = fut.result()
+                got = fut.result()
+                result, encoded = (got, None) if isinstance(got, RunFailure) else got
             except Exception as exc:  # KilledWorker (the worker died too often), or the result could not travel
                 kind = type(exc).__name__
                 why = "its Dask worker died too often" if kind == "KilledWorker" else "it could not be computed"
                 result = RunFailure(index, f"{why} ({kind}: {exc})")
             fut.release()
-            collect.done(result, store=True)
+            collect.done(result, store=True, encoded=encoded)
             submit()
     finally:
         client.close()

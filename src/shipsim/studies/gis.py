@@ -18,6 +18,7 @@ where the swept path left the channel, at that run's largest excursion there).
 from __future__ import annotations
 
 import functools
+import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -162,9 +163,11 @@ def write_geopackage(summary: StudySummary, path: str | Path) -> Path:
         if not geoms:
             return
         names = list(fields)
-        pyogrio.raw.write(str(out), shapely.to_wkb(np.asarray(geoms, dtype=object)),
-                          [np.asarray(fields[n]) for n in names], names, layer=name, driver="GPKG",
-                          geometry_type=kind, crs=crs, append=out.exists())
+        with warnings.catch_warnings():  # a channel in local metres has no CRS, on purpose
+            warnings.filterwarnings("ignore", message="'crs' was not provided")
+            pyogrio.raw.write(str(out), shapely.to_wkb(np.asarray(geoms, dtype=object)),
+                              [np.asarray(fields[n]) for n in names], names, layer=name, driver="GPKG",
+                              geometry_type=kind, crs=crs, append=out.exists())
 
     layer("centreline", [shapely.LineString(g["centreline"])], {"name": np.array([summary.study.name])},
           "LineString")

@@ -91,15 +91,20 @@ class RunOutcome:
         """File stem of run ``index`` in a study folder."""
         return f"run_{index:05d}"
 
-    def write(self, folder: str | os.PathLike[str], timeseries: str = "full") -> Path:
+    def write(self, folder: str | os.PathLike[str], timeseries: str = "full", encoded: bytes | None = None) -> Path:
         """Store this run in ``folder`` (time series first, in the form ``timeseries`` of
-        :data:`TIMESERIES_MODES`, then the JSON that marks the run as stored)."""
+        :data:`TIMESERIES_MODES`, or the Parquet bytes ``encoded`` when the series was encoded elsewhere, then the
+        JSON that marks the run as stored)."""
         d = Path(folder)
         d.mkdir(parents=True, exist_ok=True)
         stem = self.stem(self.index)
         if self.timeseries is not None and timeseries != "none":
             tmp = d / f".{stem}.parquet.tmp"
             write_timeseries(self.timeseries, tmp, timeseries)
+            tmp.replace(d / f"{stem}.parquet")
+        elif encoded is not None:  # a series already encoded (by a Dask worker)
+            tmp = d / f".{stem}.parquet.tmp"
+            tmp.write_bytes(encoded)
             tmp.replace(d / f"{stem}.parquet")
         doc = {"index": self.index, "condition": self.condition, "seed": self.seed, "status": self.status.value,
                "message": self.message, "warnings": list(self.warnings), "metrics": json_safe(self.metrics),
@@ -180,14 +185,24 @@ def timeseries_table(ts: pd.DataFrame, mode: str = "full") -> Any:
     return pa.Table.from_arrays([pa.array(a) for a in arrays], names=cols)
 
 
-def write_timeseries(ts: pd.DataFrame, path: Path, mode: str = "full") -> None:
-    """A run's time series as Parquet (:func:`timeseries_table` of ``mode``), written fast: no dictionaries or
-    statistics (floats that hardly repeat), snappy compression (zstd at level 1 took 1.5 to 2 times as long as the
-    whole uncompressed write here, for a fifth fewer bytes; float64 signals hardly compress)."""
+def write_timeseries(ts: pd.DataFrame, path: Path | Any, mode: str = "full") -> None:
+    """A run's time series as Parquet (:func:`timeseries_table` of ``mode``) into ``path`` (a file, or a pyarrow
+    output stream), written fast: no dictionaries or statistics (floats that hardly repeat), snappy compression
+    (zstd at level 1 took 1.5 to 2 times as long as the whole uncompressed write here, for a fifth fewer bytes;
+    float64 signals hardly compress)."""
     import pyarrow.parquet as pq
 
     pq.write_table(timeseries_table(ts, mode), path, compression="snappy", use_dictionary=False,
                    write_statistics=False)
+
+
+def timeseries_bytes(ts: pd.DataFrame, mode: str) -> bytes:
+    """:func:`write_timeseries` into memory: the Parquet file's bytes (what a Dask worker sends back)."""
+    import pyarrow as pa
+
+    buf = pa.BufferOutputStream()
+    write_timeseries(ts, buf, mode)
+    return bytes(buf.getvalue().to_pybytes())
 
 
 def run_bins(study: Study, ts: pd.DataFrame, outline: np.ndarray) -> pd.DataFrame:
@@ -244,5 +259,16 @@ def compute_run(study: Study, index: int) -> RunOutcome:
                       timeseries=ts, message=result.message, warnings=list(result.warnings))
 
 
-__all__ = ["BIN_COLUMNS", "COMPACT_COLUMNS", "OUTLINE_POINTS", "TIMESERIES_MODES", "RunOutcome", "compute_run",
-           "decimated_track", "run_bins", "timeseries_table", "write_timeseries"]
+__all__ = [
+    "BIN_COLUMNS",
+    "COMPACT_COLUMNS",
+    "OUTLINE_POINTS",
+    "TIMESERIES_MODES",
+    "RunOutcome",
+    "compute_run",
+    "decimated_track",
+    "run_bins",
+    "timeseries_bytes",
+    "timeseries_table",
+    "write_timeseries",
+]

@@ -152,3 +152,31 @@ def test_a_study_over_a_bathymetry_validates_its_raster(tmp_path: Path) -> None:
 
     env = Environment.model_validate({"bathymetry": str(f), "tide_m": 1.0})
     assert env.water_depth == 15.0 and env.is_shallow
+
+
+def test_a_raster_in_lonlat_is_reprojected_to_the_sailing_crs(tmp_path: Path) -> None:
+    """A GeoTIFF in EPSG:4326 whose depth grows linearly with latitude, sailed in UTM 31N: the depth at a UTM point
+    is the formula at that point's latitude by pyproj.  GDAL's bilinear warp onto the 46 m UTM grid lands about a
+    metre off (0.02 m of depth on this 0.018 m/m slope, a fortieth of a cell): held to 0.05 m, 2.5 m of position."""
+    import pyproj
+
+    from shipsim.environment.bathymetry import depth_along, raster_extent
+
+    lon0, lat0, step, n = 3.9, 52.05, 0.0005, 200  # north-west corner, cell, cells a side
+    lats = lat0 - step * (np.arange(n) + 0.5)
+    depth = np.repeat((10.0 + 2000.0 * (lat0 - lats))[:, None], n, axis=1)  # 10 m at the top, 1 m per 0.0005 deg
+    f = tmp_path / "geo.tif"
+    with rasterio.open(f, "w", driver="GTiff", height=n, width=n, count=1, dtype="float64", crs="EPSG:4326",
+                       transform=Affine(step, 0.0, lon0, 0.0, -step, lat0), nodata=np.nan) as r:
+        r.write(depth, 1)
+    x0, y0, x1, y1 = raster_extent(str(f), "EPSG:32631")
+    to_utm = pyproj.Transformer.from_crs("EPSG:4326", "EPSG:32631", always_xy=True)
+    to_geo = pyproj.Transformer.from_crs("EPSG:32631", "EPSG:4326", always_xy=True)
+    cx, cy = to_utm.transform(lon0 + 0.05, lat0 - 0.05)
+    assert x0 < cx < x1 and y0 < cy < y1
+    pts = np.array([[cx + dx, cy + dy] for dx in (-1500.0, 0.0, 1500.0) for dy in (-1500.0, 0.0, 1500.0)])
+    got = depth_along(str(f), "EPSG:32631", pts)
+    want = [10.0 + 2000.0 * (lat0 - to_geo.transform(x, y)[1]) for x, y in pts]
+    assert np.allclose(got, want, atol=0.05)
+    with pytest.raises(ConfigError, match="no CRS to sail in"):
+        depth_along(str(f), None, pts)

@@ -6,8 +6,10 @@ Kernels (``numba.njit(cache=True)``, no allocation), shared by every caller:
 * :func:`observe` — the REPORTED pose and velocities: LF state plus first-order wave-frequency motion;
 * :func:`simulate` — an open-loop run over command arrays (manoeuvres, benchmark).
 
-:func:`advance` and :func:`simulate` are compiled without numba's reference counting (``_nrt=False``): they
-allocate nothing, and the atomic counts of the parameter records' arrays (the wave components, the bank
+:func:`advance` and :func:`simulate` are compiled without numba's reference counting (``_nrt=False``), and
+:func:`advance` is inlined into its callers (the parameter records, grown by the current field, the bathymetry
+and the depth table, were passed field by field on every call: ``Simulator.run`` over the bare loop 0.78 as a
+call, 0.85-0.92 inlined); they allocate nothing, and the atomic counts of the parameter records' arrays (the wave components, the bank
 segments), taken each time a record was bound in an inlined right-hand side, were a third of a step
 (``benchmarks/bare_mmg.py`` measures the loop against the same physics written bare).
 
@@ -228,7 +230,7 @@ def grounded(x: float, y: float, t: float, theta: float, u: float, v: float, vp:
     return False
 
 
-@numba.njit(cache=True, _nrt=False)  # type: ignore[call-overload]  # numba's option, not in its stubs
+@numba.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]  # numba's option, not in its stubs
 def advance(state: Record, t: float, dt: float, rudder_cmd: float, propeller_cmd: float, vp: VesselParams,
             ep: EnvironmentParams) -> int:
     """Advance the LF ``state`` record (:data:`~shipsim.state.STATE_DTYPE`) at run time ``t`` s in place by one

@@ -6,12 +6,12 @@ Kernels (``numba.njit(cache=True)``, no allocation), shared by every caller:
 * :func:`observe` — the REPORTED pose and velocities: LF state plus first-order wave-frequency motion;
 * :func:`simulate` — an open-loop run over command arrays (manoeuvres, benchmark).
 
-:func:`advance` and :func:`simulate` are compiled without numba's reference counting (``_nrt=False``), and
-:func:`advance` is inlined into its callers (the parameter records, grown by the current field, the bathymetry
-and the depth table, were passed field by field on every call: ``Simulator.run`` over the bare loop 0.78 as a
-call, 0.85-0.92 inlined); they allocate nothing, and the atomic counts of the parameter records' arrays (the wave components, the bank
+:func:`advance` and :func:`simulate` are compiled without numba's reference counting (``_nrt=False``): they
+allocate nothing, and the atomic counts of the parameter records' arrays (the wave components, the bank
 segments), taken each time a record was bound in an inlined right-hand side, were a third of a step
-(``benchmarks/bare_mmg.py`` measures the loop against the same physics written bare).
+(``benchmarks/bare_mmg.py`` measures the loop against the same physics written bare).  :func:`advance` is inlined
+into its callers: the records it takes, grown by the current field, the bathymetry and the depth table, were
+passed field by field on every call (``Simulator.run`` over the bare loop 0.78 as a call, 0.85-0.92 inlined).
 
 The state is a :data:`shipsim.state.STATE_DTYPE` record (interface frame).  The parameters are two named
 records: ``vp`` (:class:`~shipsim.vessel.params.VesselParams`) and ``ep``

@@ -9,9 +9,10 @@ Kernels (``numba.njit(cache=True)``, no allocation), shared by every caller:
 :func:`advance` and :func:`simulate` are compiled without numba's reference counting (``_nrt=False``): they
 allocate nothing, and the atomic counts of the parameter records' arrays (the wave components, the bank
 segments), taken each time a record was bound in an inlined right-hand side, were a third of a step
-(``benchmarks/bare_mmg.py`` measures the loop against the same physics written bare).  :func:`advance` is inlined
-into its callers: the records it takes, grown by the current field, the bathymetry and the depth table, were
-passed field by field on every call (``Simulator.run`` over the bare loop 0.78 as a call, 0.85-0.92 inlined).
+(``benchmarks/bare_mmg.py`` measures the loop against the same physics written bare).  :func:`advance` is called,
+not inlined into its callers: inlined (``inline="always"``), ``Simulator.run`` over the bare loop rose from 0.78 to
+0.85-0.92, but :func:`simulate` took 95 s to compile instead of 2 s and the step kernel 100 s instead of 50 s, on
+every new install's first run.
 
 The state is a :data:`shipsim.state.STATE_DTYPE` record (interface frame).  The parameters are two named
 records: ``vp`` (:class:`~shipsim.vessel.params.VesselParams`) and ``ep``
@@ -230,7 +231,7 @@ def grounded(x: float, y: float, t: float, theta: float, u: float, v: float, vp:
     return False
 
 
-@numba.njit(cache=True, _nrt=False, inline="always")  # type: ignore[call-overload]  # numba's option, not in its stubs
+@numba.njit(cache=True, _nrt=False)  # type: ignore[call-overload]  # numba's option, not in its stubs
 def advance(state: Record, t: float, dt: float, rudder_cmd: float, propeller_cmd: float, vp: VesselParams,
             ep: EnvironmentParams) -> int:
     """Advance the LF ``state`` record (:data:`~shipsim.state.STATE_DTYPE`) at run time ``t`` s in place by one

@@ -75,6 +75,12 @@ INIT_SERVICES = ("/init_setpoints", "/init_surge_control", "/init_yaw_control", 
 
 BACKEND_READY = "[launch_node]: graph wired; waiting for a backend to call init_setpoints ... init_simul"
 """What ``--wait-for-backend`` prints on stderr once every node's topics are matched."""
+START_TIMEOUT_S = 600.0
+"""How long the launcher waits for the nodes' services, s: a node compiles its kernels on its first run after an
+install (the simulator's step kernel about a minute on this 2-core machine, two on a slower one), and a node that
+dies is reported at once, so the wait is long."""
+SAY_WAITING_S = 20.0
+"""After this long waiting for the services (s), the launcher says why on stderr, once."""
 POLL_S = 0.01
 """How often the launcher takes what its recorders received, s."""
 RECORD_DEPTH = 100_000
@@ -169,7 +175,7 @@ def _request(sc: Scenario) -> dict[str, Any]:
 def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.PathLike[str] | None = None,
            storage: str = "mcap", distro: str = "jazzy", topics: list[str] | None = None, pace: float = 0.0,
            domain_id: int | None = None, log_dir: str | os.PathLike[str] | None = None,
-           start_timeout_s: float = 90.0, stall_timeout_s: float = 20.0,
+           start_timeout_s: float = START_TIMEOUT_S, stall_timeout_s: float = 20.0,
            on_started: Callable[[list[NodeProcess]], None] | None = None, transport: str = "dds",
            wait_for_backend: bool = False) -> RunResult:
     """Run ``scenario`` through the node graph and return its RunResult.
@@ -248,6 +254,7 @@ class Launch:
         self.scenario_file.write_text(scenario.model_dump_json())
         self.procs: list[NodeProcess] = []
         self.node: Any = None
+        self._said_waiting = False
         """The launcher's own node (:func:`shipsim.ros.transport.make_node`)."""
         self.rec = Recorder()
         self.finished = False
@@ -488,8 +495,13 @@ class Launch:
     def _wait_for_service(self, name: str, client: Any, deadline: float, start_timeout_s: float) -> None:
         while not client.wait_for_service(0.2):
             self.check_alive()
-            if time.monotonic() > deadline:
+            now = time.monotonic()
+            if now > deadline:
                 raise LaunchTimeoutError(f"service {name} not available after {start_timeout_s} s")
+            if not self._said_waiting and now - (deadline - start_timeout_s) > SAY_WAITING_S:
+                self._said_waiting = True
+                log("launch_node", f"waiting for {name}: the nodes are still starting (the first run after an "
+                                   "install compiles their kernels, a few minutes; later runs load them)")
 
     def _on_finished(self, _msg: Any) -> None:
         self.finished = True

@@ -151,16 +151,16 @@ def write_geopackage(summary: StudySummary, path: str | Path) -> Path:
     import shapely
 
     from shipsim.studies.channel import centreline as centreline_of
-    from shipsim.studies.report import geometry
+    from shipsim.studies.report import map_lines
 
     out = Path(path)
     if out.exists():
         out.unlink()
-    g: dict[str, Any] = geometry(summary)  # type: ignore[assignment]  # its JSON-ready dict
+    g = map_lines(summary)
     crs = summary.study.channel.crs
 
-    def layer(name: str, geoms: list[Any], fields: dict[str, np.ndarray], kind: str) -> None:
-        if not geoms:
+    def layer(name: str, geoms: Any, fields: dict[str, np.ndarray], kind: str) -> None:
+        if len(geoms) == 0:
             return
         names = list(fields)
         with warnings.catch_warnings():  # a channel in local metres has no CRS, on purpose
@@ -188,24 +188,30 @@ def write_geopackage(summary: StudySummary, path: str | Path) -> Path:
            "quantile": np.array([int(k.split("_p")[1]) for k, _ in env], dtype=np.int64)}, "LineString")
     # contacts: per run and contact bin, the point of its largest excursion on the side that left the channel
     cl = centreline_of(summary.study.channel)
-    pts, runs, sides, chain = [], [], [], []
+    px, py, runs, sides, chain = [], [], [], [], []
     for o in summary.outcomes:
         b = o.bins
-        hit = b[b["contact"].to_numpy(bool)]
-        for _, row in hit.iterrows():
-            half = 0.5 * float(row["channel_width_m"])
-            port = float(row["port_m"])
-            side, off = ("port", port) if port > half else ("starboard", -float(row["stbd_m"]))
-            s = min(float(row["chainage_m"]) + 0.5 * summary.study.bin_m, float(cl.chainage[-1]))
-            leg = int(np.clip(np.searchsorted(cl.chainage, s, side="right") - 1, 0, cl.x.size - 2))
-            a = s - cl.chainage[leg]
-            px, py = cl.x[leg] + a * cl.tx[leg], cl.y[leg] + a * cl.ty[leg]
-            pts.append(shapely.Point(px - off * cl.ty[leg], py + off * cl.tx[leg]))
-            runs.append(o.index)
-            sides.append(side)
-            chain.append(float(row["chainage_m"]))
-    layer("contacts", pts, {"run": np.array(runs, dtype=np.int64), "side": np.array(sides),
-                            "chainage_m": np.array(chain)}, "Point")
+        hit = b["contact"].to_numpy(bool)
+        if not hit.any():
+            continue
+        half = 0.5 * b["channel_width_m"].to_numpy(np.float64)[hit]
+        port = b["port_m"].to_numpy(np.float64)[hit]
+        on_port = port > half
+        off = np.where(on_port, port, -b["stbd_m"].to_numpy(np.float64)[hit])
+        ch = b["chainage_m"].to_numpy(np.float64)[hit]
+        s = np.minimum(ch + 0.5 * summary.study.bin_m, float(cl.chainage[-1]))
+        leg = np.clip(np.searchsorted(cl.chainage, s, side="right") - 1, 0, cl.x.size - 2)
+        a = s - cl.chainage[leg]
+        x, y = cl.x[leg] + a * cl.tx[leg], cl.y[leg] + a * cl.ty[leg]
+        px.append(x - off * cl.ty[leg])
+        py.append(y + off * cl.tx[leg])
+        runs.append(np.full(ch.size, o.index, dtype=np.int64))
+        sides.append(np.where(on_port, "port", "starboard"))
+        chain.append(ch)
+    if px:
+        layer("contacts", shapely.points(np.concatenate(px), np.concatenate(py)),
+              {"run": np.concatenate(runs), "side": np.concatenate(sides),
+               "chainage_m": np.concatenate(chain)}, "Point")
     return out
 
 

@@ -13,6 +13,7 @@ import base64
 import html
 import math
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -44,23 +45,38 @@ def envelope_xy(summary: StudySummary, column: str, side: float) -> np.ndarray:
     return np.column_stack([px - off * ty, py + off * tx])
 
 
-def geometry(summary: StudySummary) -> dict[str, object]:
-    """What a map of the study draws, JSON-ready (m, earth frame): the centreline, the two channel edges, every
-    run's decimated track (x, y) and the 95 % / 99 % port and starboard envelopes (polylines at the bins' middle
-    chainage; NaN where no run reached a bin)."""
-    from shipsim.jsonsafe import json_safe
-
+def map_lines(summary: StudySummary) -> dict[str, Any]:
+    """The lines of a map of the study as arrays (m, earth frame): ``centreline`` (n x 2), ``edges`` (``port``,
+    ``starboard``: n x 2 each), ``tracks`` (per run: ``index``, ``condition``, ``status``, ``contact`` and its
+    decimated track's ``x``, ``y``) and ``envelopes`` (``port_p95`` ... ``stbd_p99``: polylines at the bins'
+    middle chainage, NaN where no run reached a bin)."""
     port_edge, stbd_edge = channel_edges(summary.study.channel)
-    out: dict[str, object] = {
-        "centreline": summary.study.channel.centreline,
-        "edges": {"port": port_edge.tolist(), "starboard": stbd_edge.tolist()},
+    out: dict[str, Any] = {
+        "centreline": np.asarray(summary.study.channel.centreline, dtype=np.float64),
+        "edges": {"port": port_edge, "starboard": stbd_edge},
         "tracks": [{"index": o.index, "condition": o.condition, "status": o.status.value, "contact": o.contact,
-                    "x": o.track["x"].tolist(), "y": o.track["y"].tolist()} for o in summary.outcomes],
+                    "x": o.track["x"].to_numpy(np.float64), "y": o.track["y"].to_numpy(np.float64)}
+                   for o in summary.outcomes],
         "envelopes": {},
     }
     if not summary.bins_table.empty:
-        out["envelopes"] = {f"{side}_p{q}": envelope_xy(summary, f"{side}_p{q}_m", sign).tolist()
+        out["envelopes"] = {f"{side}_p{q}": envelope_xy(summary, f"{side}_p{q}_m", sign)
                             for q in (95, 99) for side, sign in (("port", 1.0), ("stbd", -1.0))}
+    return out
+
+
+def geometry(summary: StudySummary) -> dict[str, object]:
+    """What a map of the study draws, JSON-ready (m, earth frame): :func:`map_lines` as lists, and the bathymetry's
+    depth contours and the current's arrows when the study has them."""
+    from shipsim.jsonsafe import json_safe
+
+    lines = map_lines(summary)
+    out: dict[str, object] = {
+        "centreline": summary.study.channel.centreline,
+        "edges": {k: v.tolist() for k, v in lines["edges"].items()},
+        "tracks": [{**t, "x": t["x"].tolist(), "y": t["y"].tolist()} for t in lines["tracks"]],
+        "envelopes": {k: v.tolist() for k, v in lines["envelopes"].items()},
+    }
     grid = _bathymetry_grid(summary)
     if grid is not None:
         import contourpy
@@ -322,5 +338,5 @@ def write_report(summary: StudySummary, out_dir: str | Path) -> list[Path]:
     return files
 
 
-__all__ = ["FIGURES", "envelope_xy", "geometry", "plot_contact", "plot_excursions", "plot_tracks", "plot_width",
-           "worst_bin", "write_html", "write_report", "write_tables"]
+__all__ = ["FIGURES", "envelope_xy", "geometry", "map_lines", "plot_contact", "plot_excursions", "plot_tracks",
+           "plot_width", "worst_bin", "write_html", "write_report", "write_tables"]

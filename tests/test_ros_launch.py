@@ -479,3 +479,38 @@ def test_two_test_processes_never_claim_the_same_domain(tmp_path):
             "print(claim(160, 198, count=5))")
     other = int(subprocess.check_output([sys.executable, "-c", code, str(Path(__file__).parent)], text=True))
     assert not set(range(other, other + 5)) & set(range(BASE_DOMAIN, BASE_DOMAIN + 7))
+
+
+def test_a_graph_that_does_not_wire_up_is_started_again_once(monkeypatch, capfd):
+    # the first start's graph never wires (a gap that stays): its nodes are stopped and new ones started, which
+    # run the case as the in-process loop does; when no start wires, the error names the gap
+    import shipsim.ros.launch as ln
+
+    sc = load_scenario("case03")
+    ref = run_scenario(sc, seed=3)
+    monkeypatch.setattr(ln, "WIRE_TIMEOUT_S", 1.0)
+    real = ln.Launch.wiring_gaps
+    first: list[object] = []
+
+    def gaps(self):
+        if not first:
+            first.append(self)
+        return ["a reader that never matches (test)"] if self is first[0] else real(self)
+
+    monkeypatch.setattr(ln.Launch, "wiring_gaps", gaps)
+    started = []
+    res = launch(sc, seed=3, domain_id=BASE_DOMAIN, on_started=started.append)
+    assert len(started) == 2
+    _assert_same_metrics(res, ref)
+    for procs in started:
+        _no_orphans(procs)
+    assert ("did not wire up in time: a reader that never matches (test); starting the nodes again (attempt 2 of 2)"
+            in capfd.readouterr().err)
+
+    monkeypatch.setattr(ln.Launch, "wiring_gaps", lambda self: ["a writer that never matches (test)"])
+    monkeypatch.setattr(ln, "START_ATTEMPTS", 1)  # the last start: the error goes out
+    started.clear()
+    with pytest.raises(ln.GraphWiringError, match="a writer that never matches"):
+        launch(sc, seed=3, domain_id=BASE_DOMAIN, on_started=started.append)
+    assert len(started) == 1
+    _no_orphans(started[0])

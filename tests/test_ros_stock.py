@@ -31,7 +31,7 @@ from ros_domains import claim
 
 STOCK = Path(__file__).resolve().parent / "stock_ros"
 SHIPSIM = str(Path(sys.executable).parent / "shipsim")
-DOMAIN = claim(120, 159, count=2)
+DOMAIN = claim(120, 159, count=3)
 ROS_NAMES = ("pydyna_simple_node", "gps_imu_simul_node", "wave_filter_node", "los_guidance_node",
              "yaw_controller_node", "surge_controller_node", "control_allocation_node")
 """Our seven nodes as ``ros2 node list`` names them (the launcher adds ``launch_node``)."""
@@ -209,7 +209,7 @@ def test_rclpy_lockstep_equals_the_in_process_run_column_by_column():
     # no retry: the launcher starts once every reader and writer is matched in its own process's view (the
     # nodes' wiring reports); before, 5 of 10 loaded launches lost a first message and stalled at step 0 or 1
     # (benchmarks/launch_startup.py)
-    res = launch(sc, seed=3, domain_id=DOMAIN, transport="rclpy")
+    res = launch(sc, seed=3, domain_id=DOMAIN + 2, transport="rclpy")  # not the paced launch's domain
     assert _without_rudder_rate(res.to_json_dict()) == _without_rudder_rate(ref.to_json_dict())
     a, b = ref.timeseries, res.timeseries
     assert len(a) == len(b)

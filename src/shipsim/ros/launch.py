@@ -14,6 +14,7 @@ import contextlib
 import functools
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -64,8 +65,8 @@ from shipsim.status import RunStatus
 if TYPE_CHECKING:
     from shipsim.results import RunResult
 
-__all__ = ["DATA_TOPICS", "LaunchTimeoutError", "NodeDiedError", "NodeProcess", "Recorder", "RecorderGapError",
-           "check_complete", "drain", "launch", "settle_rows"]
+__all__ = ["DATA_TOPICS", "GraphWiringError", "LaunchTimeoutError", "NodeDiedError", "NodeProcess", "Recorder",
+           "RecorderGapError", "check_complete", "drain", "launch", "settle_rows"]
 
 ROW_TOPIC = "/desired_yaw_angle"
 """The guidance's output: its messages count the rows of the run (the guidance stops at the step it finishes)."""
@@ -79,6 +80,12 @@ START_TIMEOUT_S = 600.0
 """How long the launcher waits for the nodes' services, s: a node compiles its kernels on its first run after an
 install (the simulator's step kernel about a minute on this 2-core machine, two on a slower one), and a node that
 dies is reported at once, so the wait is long."""
+WIRE_TIMEOUT_S = 60.0
+"""How long the matches of the graph's readers and writers may take once every node has reported, s (a few
+seconds as a rule)."""
+START_ATTEMPTS = 2
+"""Times :func:`launch` starts the nodes when the graph does not wire up (:class:`GraphWiringError`): a new set
+of processes, as a user would start it again; nothing of the run has happened yet."""
 SAY_WAITING_S = 20.0
 """After this long waiting for the services (s), the launcher says why on stderr, once."""
 POLL_S = 0.01
@@ -97,6 +104,10 @@ class NodeDiedError(ShipsimError, RuntimeError):
 
 class LaunchTimeoutError(ShipsimError, TimeoutError):
     """The graph did not start or stopped making progress."""
+
+
+class GraphWiringError(LaunchTimeoutError):
+    """The nodes started but some reader or writer of the graph did not match its other ends in time."""
 
 
 class RecorderGapError(LaunchTimeoutError):
@@ -188,22 +199,34 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
     :class:`NodeDiedError` when a node exits mid-run (after stopping the others and closing the bag).
     """
     chosen = _check_options(record, topics, domain_id, transport)
-    run = Launch(scenario, scenario.seed if seed is None else int(seed), pace, domain_id, log_dir, transport)
-    try:
-        run.spawn_nodes()
-        if on_started is not None:
-            on_started(run.procs)
-        run.open_recorder()
-        if record is not None:
-            run.open_bag(record, chosen, storage, distro)
-        if wait_for_backend:
-            run.wait_for_backend(start_timeout_s)
-        else:
-            run.initialise(start_timeout_s)
-        status, rows = run.poll(stall_timeout_s)
-        return run.result(status, rows)
-    finally:
-        run.teardown()
+    bag_was_there = record is not None and Path(record).exists()
+    attempt = 1
+    while True:
+        run = Launch(scenario, scenario.seed if seed is None else int(seed), pace, domain_id, log_dir, transport)
+        try:
+            run.spawn_nodes()
+            if on_started is not None:
+                on_started(run.procs)
+            run.open_recorder()
+            if record is not None:
+                run.open_bag(record, chosen, storage, distro)
+            try:
+                if wait_for_backend:
+                    run.wait_for_backend(start_timeout_s)
+                else:
+                    run.initialise(start_timeout_s)
+            except GraphWiringError as exc:
+                if attempt >= START_ATTEMPTS:
+                    raise
+                log("launch_node", f"{exc}; starting the nodes again (attempt {attempt + 1} of {START_ATTEMPTS})")
+            else:
+                status, rows = run.poll(stall_timeout_s)
+                return run.result(status, rows)
+        finally:
+            run.teardown()
+        if record is not None and not bag_was_there:  # the bag of the attempt that did not start: empty
+            shutil.rmtree(record, ignore_errors=True)
+        attempt += 1
 
 
 def _check_options(record: str | os.PathLike[str] | None, topics: list[str] | None,
@@ -463,17 +486,22 @@ class Launch:
 
     def wait_wired(self, deadline: float) -> None:
         """Wait until the graph is wired (:meth:`wiring_gaps`): a message written before both of its ends have
-        matched can be lost, which stalls a lockstep graph or, worse, pairs the wrong messages.  Raises
-        :class:`LaunchTimeoutError` naming what is still unmatched at ``deadline``."""
+        matched can be lost, which stalls a lockstep graph or, worse, pairs the wrong messages.  The nodes may take
+        until ``deadline`` to report (they compile on a first run); once all have, the matches get
+        :data:`WIRE_TIMEOUT_S`.  Raises :class:`GraphWiringError` naming what is still unmatched."""
         assert self.node is not None, "open_recorder first"
+        wire_deadline = math.inf
         while True:
             self.node.spin_once(0.05)
             gaps = self.wiring_gaps()
             if not gaps:
                 return
             self.check_alive()
-            if time.monotonic() > deadline:
-                raise LaunchTimeoutError("the node graph did not wire up in time: " + "; ".join(gaps))
+            now = time.monotonic()
+            if wire_deadline == math.inf and all(p.proc.pid in self.wiring for p in self.procs):
+                wire_deadline = now + WIRE_TIMEOUT_S
+            if now > min(deadline, wire_deadline):
+                raise GraphWiringError("the node graph did not wire up in time: " + "; ".join(gaps))
 
     def _on_wiring(self, msg: Any) -> None:
         """A node's :data:`WIRING_TOPIC` report; only those of the processes this launcher started count (another

@@ -21,6 +21,9 @@ speed, :func:`shipsim.run.pilot_model`), identified from a cold cache in this pr
 ``identification_fraction``: that over the 1-worker study's wall time (goal, issue 19: < 0.05).  ``--autopilot``
 sails the study with another profile than its file's.
 
+Each figure is the best of ``--rounds`` (default 3) interleaved rounds: the two reference loops, the 1-worker
+study, the 2-worker study (and the Dask study), then again.
+
 ``--dask``: the same study once more on a Dask ``LocalCluster`` of 2 single-threaded workers (``run_study(...,
 dask="local")``, the cluster's start included as the pool's is), and ``dask_over_local`` = the 2-worker local
 pool's wall time over the cluster's (goal, issue 21: >= 0.9).
@@ -32,6 +35,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import tempfile
 import time
 import warnings
@@ -110,31 +114,43 @@ def main() -> None:
     ap.add_argument("--autopilot", choices=["monograph", "robust"], default=None,
                     help="sail the study with this profile (default: the study file's)")
     ap.add_argument("--dask", action="store_true", help="also on a Dask LocalCluster of 2 workers")
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="interleaved rounds (reference loops, 1-worker, 2-worker and Dask studies); best of each")
     args = ap.parse_args()
     study = load_study(args.study)
     study = study.with_autopilot(args.autopilot)
     baseline = scalar_baseline()
-    with warnings.catch_warnings():  # a study's range warnings are counted in its summary, not printed per run
-        warnings.simplefilter("ignore", ConfinedWaterWarning)
-        single = single_run_rate(study, min(args.reference_runs, args.runs))
-        bare = compute_run_rate(study, min(args.reference_runs, args.runs))
-    print(f"single-run closed loop: {single:,.0f} steps/s (setup and result included)")
-    print(f"bare compute_run loop: {bare:,.0f} steps/s (closed loop, metrics, swept path, track; nothing stored)")
     mode = "none" if args.no_timeseries else args.timeseries
+    single = bare = 0.0
+    t1 = t2 = td = math.inf
+    extra: dict[str, object] = {}
     with tempfile.TemporaryDirectory(prefix="shipsim-bench-study-") as tmp:
         # untimed: start the pool's forkserver (it imports the study code once per process), so that neither
         # timed study pays for it
         run_study(study, runs=2, workers=2, out=Path(tmp) / "warm", progress=False, report=False)
-        t1, steps1, done1 = timed_study(study, args.runs, 1, Path(tmp) / "w1", mode)
-        print(f"1 worker:  {done1} runs, {steps1:,} steps in {t1:.2f} s = {steps1 / t1:,.0f} steps/s")
-        t2, steps2, done2 = timed_study(study, args.runs, 2, Path(tmp) / "w2", mode)
-        print(f"2 workers: {done2} runs, {steps2:,} steps in {t2:.2f} s = {steps2 / t2 / 2:,.0f} steps/s per worker")
-        extra: dict[str, object] = {}
-        if args.dask:
-            td, stepsd, doned = timed_study(study, args.runs, 2, Path(tmp) / "dask", mode, dask="local")
-            print(f"Dask LocalCluster, 2 workers: {doned} runs in {td:.2f} s; local pool / Dask {t2 / td:.3f}")
-            assert stepsd == steps2, "the same study gave other runs on Dask"
-            extra = {"dask_wall_s": round(td, 3), "dask_over_local": round(t2 / td, 3)}
+        for k in range(args.rounds):
+            with warnings.catch_warnings():  # a study's range warnings are counted in its summary, not per run
+                warnings.simplefilter("ignore", ConfinedWaterWarning)
+                single = max(single, single_run_rate(study, min(args.reference_runs, args.runs)))
+                bare = max(bare, compute_run_rate(study, min(args.reference_runs, args.runs)))
+            w1, steps1, done1 = timed_study(study, args.runs, 1, Path(tmp) / f"w1_{k}", mode)
+            w2, steps2, done2 = timed_study(study, args.runs, 2, Path(tmp) / f"w2_{k}", mode)
+            t1, t2 = min(t1, w1), min(t2, w2)
+            line = (f"round {k + 1}: single-run loop {single:,.0f} steps/s, bare compute_run {bare:,.0f} steps/s "
+                    f"(best so far); 1 worker {done1} runs {w1:.2f} s; 2 workers {w2:.2f} s")
+            if args.dask:
+                wd, stepsd, doned = timed_study(study, args.runs, 2, Path(tmp) / f"dask_{k}", mode, dask="local")
+                assert stepsd == steps2, "the same study gave other runs on Dask"
+                td = min(td, wd)
+                line += f"; Dask {wd:.2f} s"
+            print(line, flush=True)
+    print(f"single-run closed loop: {single:,.0f} steps/s (setup and result included)")
+    print(f"bare compute_run loop: {bare:,.0f} steps/s (closed loop, metrics, swept path, track; nothing stored)")
+    print(f"1 worker:  {done1} runs, {steps1:,} steps in {t1:.2f} s = {steps1 / t1:,.0f} steps/s")
+    print(f"2 workers: {done2} runs, {steps2:,} steps in {t2:.2f} s = {steps2 / t2 / 2:,.0f} steps/s per worker")
+    if args.dask:
+        print(f"Dask LocalCluster, 2 workers: {doned} runs in {td:.2f} s; local pool / Dask {t2 / td:.3f}")
+        extra = {"dask_wall_s": round(td, 3), "dask_over_local": round(t2 / td, 3)}
     assert steps1 == steps2, "the same study gave other runs on 2 workers"
     ident_s, models = identification_time(study, args.runs)
     print(f"identification: {models} ship models in {ident_s:.3f} s from a cold cache = {ident_s / t1:.4f} of the "

@@ -195,8 +195,10 @@ def launch(scenario: Scenario, seed: int | None = None, *, record: str | os.Path
     rosbag2 bag of ``topics`` (default all of the graph's topics, :data:`ALL_TOPICS`).  ``transport``: ``dds``
     (cyclonedds, no ROS 2 needed) or ``rclpy`` (genuine rclpy nodes, launcher included).  ``wait_for_backend``:
     do not call the init services; wait (up to ``start_timeout_s``) for another process, e.g. the user's own
-    backend node, to call them, as with the monograph's launch file.  Raises
-    :class:`NodeDiedError` when a node exits mid-run (after stopping the others and closing the bag).
+    backend node, to call them, as with the monograph's launch file.  A graph whose nodes started but did not wire
+    up (:class:`GraphWiringError`) is stopped and started again with new processes, up to :data:`START_ATTEMPTS`
+    starts.  Raises :class:`NodeDiedError` when a node exits mid-run (after stopping the others and closing the
+    bag).
     """
     chosen = _check_options(record, topics, domain_id, transport)
     bag_was_there = record is not None and Path(record).exists()

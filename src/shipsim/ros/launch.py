@@ -279,8 +279,8 @@ class Launch:
         self.scenario_file.write_text(scenario.model_dump_json())
         self.procs: list[NodeProcess] = []
         self.node: Any = None
-        self._said_waiting = False
         """The launcher's own node (:func:`shipsim.ros.transport.make_node`)."""
+        self._said_waiting = False
         self.rec = Recorder()
         self.finished = False
         """The guidance said it finished (``/end``), or someone sent ``/shutdown``."""
@@ -490,7 +490,8 @@ class Launch:
         """Wait until the graph is wired (:meth:`wiring_gaps`): a message written before both of its ends have
         matched can be lost, which stalls a lockstep graph or, worse, pairs the wrong messages.  The nodes may take
         until ``deadline`` to report (they compile on a first run); once all have, the matches get
-        :data:`WIRE_TIMEOUT_S`.  Raises :class:`GraphWiringError` naming what is still unmatched."""
+        :data:`WIRE_TIMEOUT_S`.  Raises :class:`GraphWiringError` naming what is still unmatched then, or
+        :class:`LaunchTimeoutError` when some node has not reported by ``deadline``."""
         assert self.node is not None, "open_recorder first"
         wire_deadline = math.inf
         while True:
@@ -502,8 +503,10 @@ class Launch:
             now = time.monotonic()
             if wire_deadline == math.inf and all(p.proc.pid in self.wiring for p in self.procs):
                 wire_deadline = now + WIRE_TIMEOUT_S
-            if now > min(deadline, wire_deadline):
+            if now > wire_deadline:
                 raise GraphWiringError("the node graph did not wire up in time: " + "; ".join(gaps))
+            if now > deadline:  # some node never reported: it did not start (no restart for that)
+                raise LaunchTimeoutError("the node graph did not start in time: " + "; ".join(gaps))
 
     def _on_wiring(self, msg: Any) -> None:
         """A node's :data:`WIRING_TOPIC` report; only those of the processes this launcher started count (another

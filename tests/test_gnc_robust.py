@@ -563,6 +563,34 @@ def test_the_cross_track_lead_uses_the_error_predicted_from_the_course_over_grou
     assert wrap_pi(out.theta_d) == pytest.approx(-math.atan(lead / delta) - math.atan2(v, u), abs=1e-12)
 
 
+@pytest.mark.parametrize(("cx", "cy", "theta_deg", "v_w"), [(0.0, 1.2, -10.0, 0.0), (-0.8, -0.9, 25.0, 0.3),
+                                                        (1.0, 0.5, 5.0, -0.2)])
+def test_the_crab_from_the_known_current_points_the_course_over_ground_along_the_path(
+        cx: float, cy: float, theta_deg: float, v_w: float) -> None:
+    """``crab_known_current``: on the path (e = 0) of a leg along +x, the desired heading psi_d is the one whose
+    velocity through the water (the ship's present speed and hull drift through the water) plus the known current
+    points along the leg.  Oracle: the ground velocity rebuilt from psi_d by vector addition has no component across
+    the leg (the kernel solves the crab with an arcsine instead)."""
+    g, _, _ = _straight_east()
+    g = PathGuidance(g.waypoints, g.model, g.params, current=(cx, cy))
+    theta = math.radians(theta_deg)
+    u_w = 4.5  # through the water, body frame (v_w > 0 to port)
+    # over ground in the body frame: the water velocity plus the current turned into the body frame
+    u = u_w + cx * math.cos(theta) + cy * math.sin(theta)
+    v = v_w - cx * math.sin(theta) + cy * math.cos(theta)
+    out = g.step(2000.0, 0.0, theta, u, v)
+    psi_d = out.theta_d
+    beta_w = math.atan2(v_w, u_w)  # the hull keeps its drift through the water at the new heading
+    U_w = math.hypot(u_w, v_w)
+    ground = np.array([U_w * math.cos(psi_d + beta_w) + cx, U_w * math.sin(psi_d + beta_w) + cy])
+    assert ground[1] == pytest.approx(0.0, abs=1e-9)
+    assert ground[0] > 0.0  # along the leg, not against it
+    # without the option the crab is the course over ground measured now: psi_d = -atan2(v, u)
+    g0 = PathGuidance(g.waypoints, g.model, PathParams(cte_lead_T=0.0, kick_angle=0.0, crab_known_current=False),
+                      current=(cx, cy))
+    assert wrap_pi(g0.step(2000.0, 0.0, theta, u, v).theta_d) == pytest.approx(-math.atan2(v, u), abs=1e-12)
+
+
 def test_the_options_measured_worse_are_gone() -> None:
     """Issue 20: the robust profile's options that were off by default and measured worse are no settings any
     more (an old file naming one is refused, naming it)."""

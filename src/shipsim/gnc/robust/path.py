@@ -21,7 +21,17 @@ ILOS on the current segment (Borhaug, Pavlov & Pettersen 2008; Fossen 2011 eq. 1
     Delta   = clip(lookahead_L * L + lookahead_s * U, Delta_min, Delta_max)        (m)
     psi_d   = chi_p - atan(e / Delta) - beta,   beta = atan2(v, u)
 
-with u, v the estimated body-frame velocity over ground, so beta holds the current's crab angle.  (The ILOS
+with u, v the estimated body-frame velocity over ground, so beta holds the current's crab angle.  With the current
+known (``crab_known_current``, the default), beta is split in two: the hull's own drift through the water,
+beta_w = atan2(v_w, u_w) with (u_w, v_w) the estimate less the known current, and the current's share, solved for the
+LOS course chi_los = chi_p - atan(e / Delta) itself::
+
+    psi_d = chi_los - asin(c_perp / U_w) - beta_w,   c_perp = -c_x sin chi_los + c_y cos chi_los
+
+(the heading whose velocity through the water, U_w at the hull's drift, plus the current points along chi_los).
+The measured atan2(v, u) depends on the heading itself (turning the ship turns the current's share of its course), so
+the heading loop closed through it has a gain that changes with the current's direction; the known current takes
+that coupling out.  (The ILOS
 integral, a low-passed or adaptive crab angle, the turn's own drift, a virtual ship ahead and a time-varying
 look-ahead were options, off by default and measured worse; they were removed on 2026-12-22, docs/gnc.md keeps
 the measurements.)  After the final leg's end line the ship is steered straight at the final waypoint (it turns
@@ -323,6 +333,9 @@ class PathKernelParams(NamedTuple):
     kick_ratio: float
     cte_lead: float
     cte_rate_lead: float
+    crab_known_current: bool
+    current_x: float
+    current_y: float
     dt: float
 
 
@@ -359,6 +372,10 @@ class PathParams(StrictModel):
     radius_factor: float = Field(default=1.03, ge=0.5, le=5.0,
                                  description="turn radius over the ship's radius at the design rudder, -")
     crab_compensation: bool = Field(default=True, description="subtract the estimated crab angle atan2(v, u)")
+    crab_known_current: bool = Field(
+        default=True,
+        description="take the current's share of the crab angle from the known current (the heading whose water "
+        "velocity plus the current points along the LOS course) and only the hull's own drift from the estimate")
     R_w_final: float = Field(default=50.0, ge=0.0, description="acceptance radius of the final waypoint, m")
     end_at_final_line: bool = Field(default=False, description="also finish past the final waypoint's line")
     dt: float = Field(default=0.1, gt=0.0, le=1.0, description="step, s")
@@ -384,7 +401,8 @@ class PathParams(StrictModel):
             self.lookahead_max_L * L, self.max_intercept, self.wheel_over_T * model.T_prime * L,
             self.R_w_final, self.end_at_final_line, self.crab_compensation, self.kick_angle,
             model.n_max / model.rev_per_speed, self.kick_speed_ratio,
-            self.cte_lead_T * model.T_prime * L, self.cte_rate_lead_T * model.T_prime * L, self.dt,
+            self.cte_lead_T * model.T_prime * L, self.cte_rate_lead_T * model.T_prime * L,
+            self.crab_known_current, cx, cy, self.dt,
         )
 
 
@@ -475,25 +493,41 @@ def path_step(p: PathKernelParams, s: Record, x: float, y: float, theta: float, 
         r_path = segs[k, SEG_DIR] * U / segs[k, SEG_R] if segs[k, SEG_KIND] != 0.0 else 0.0
         t_r = p.cte_rate_lead / U
         z_lead += 0.5 * U * t_r * t_r * (r - r_path) * math.cos(theta + math.atan2(v, u) - chi_here)
-    beta = 0.0
-    if p.crab:
-        b_now = math.atan2(v, u) if U > 0.5 else 0.0
-        if not s.initialised:
-            s.beta = b_now
-        s.beta += wrap_pi(b_now - s.beta)  # the measured crab angle, unwrapped across +-pi as a state
-        beta = s.beta
-    s.initialised = True
     approach = math.atan(z_lead / delta)
     if approach > p.max_intercept:
         approach = p.max_intercept
     elif approach < -p.max_intercept:
         approach = -p.max_intercept
-    psi_d = chi - approach - beta
+    chi_look = chi - approach
+    beta = 0.0
+    U_w = U
+    if p.crab:
+        if p.crab_known_current:
+            # the hull's own drift through the water, atan2(v_w, u_w), from the estimate less the known current ...
+            cth = math.cos(theta)
+            sth = math.sin(theta)
+            u_w = u - (p.current_x * cth + p.current_y * sth)
+            v_w = v - (-p.current_x * sth + p.current_y * cth)
+            U_w = math.sqrt(u_w * u_w + v_w * v_w)
+            b_now = math.atan2(v_w, u_w) if U_w > 0.5 else 0.0
+        else:
+            b_now = math.atan2(v, u) if U > 0.5 else 0.0
+        if not s.initialised:
+            s.beta = b_now
+        s.beta += wrap_pi(b_now - s.beta)  # the measured crab angle, unwrapped across +-pi as a state
+        beta = s.beta
+        if p.crab_known_current and U_w > 0.5:
+            # ... and the current's: the water velocity's direction phi with U_w sin(phi - chi) + c_perp = 0
+            c_perp = -p.current_x * math.sin(chi_look) + p.current_y * math.cos(chi_look)
+            ratio = c_perp / U_w
+            ratio = min(max(ratio, -0.95), 0.95)
+            beta += math.asin(ratio)
+    s.initialised = True
+    psi_d = chi_look - beta
     x0 = wps[idx - 1, 0]
     y0 = wps[idx - 1, 1]
     x1 = wps[idx, 0]
     y1 = wps[idx, 1]
-    chi_look = chi - approach
     u_d = wps[idx, 2]
     if (p.kick_angle > 0.0 and abs(wrap_pi(psi_d - theta)) > p.kick_angle and p.kick_speed > u_d
             and not turning_back):  # no kick for the turn back to a missed final waypoint

@@ -10,6 +10,7 @@ import pytest
 from shipsim.conventions import (
     KNOT,
     TWO_PI,
+    earth_to_body,
     from_deg_to_toward_rad,
     interface_body_to_model,
     interface_rudder_to_model,
@@ -83,6 +84,19 @@ def test_kinematics_follow_the_interface_frame() -> None:
     assert dx == pytest.approx(u * math.cos(th) - v * math.sin(th))
     assert dy == pytest.approx(u * math.sin(th) + v * math.cos(th))
     assert dth == r
+
+
+@pytest.mark.parametrize("theta", [0.0, 0.5 * math.pi, 2.3, -1.1])
+def test_earth_to_body_inverts_the_kinematics_rotation(theta: float) -> None:
+    """earth_to_body is the inverse of the body-to-earth rotation the kinematics use (the transpose of
+    [[cos, -sin], [sin, cos]]): a ship heading north (theta = pi/2) sees an eastward current from starboard
+    (-1 to port)."""
+    R = np.array([[math.cos(theta), -math.sin(theta)], [math.sin(theta), math.cos(theta)]])
+    east, north = 0.7, -1.3
+    fwd, port = earth_to_body(east, north, theta)
+    np.testing.assert_allclose(R @ np.array([fwd, port]), [east, north], atol=1e-12)
+    if theta == 0.5 * math.pi:
+        assert earth_to_body(1.0, 0.0, theta) == pytest.approx((0.0, -1.0), abs=1e-12)
 
 
 def test_yaw_rate_and_sway_signs_in_the_model() -> None:

@@ -82,6 +82,16 @@ def from_deg_to_toward_rad(from_deg: float) -> float:
     return wrap_2pi(0.5 * math.pi - toward_north_cw)
 
 
+@numba.njit(cache=True)
+def earth_to_body(east: float, north: float, theta: float) -> tuple[float, float]:
+    """An earth-frame vector (east, north) in the interface body frame of a ship at yaw ``theta`` (rad from east
+    CCW): (forward, to port).  The robust pilot's current in the body frame (the simulator writes the same rotation
+    with its step's precomputed sine and cosine)."""
+    c = math.cos(theta)
+    s = math.sin(theta)
+    return east * c + north * s, -east * s + north * c
+
+
 def interface_rudder_to_model(delta: float) -> float:
     """Interface rudder (positive turns to port) -> MMG rudder (positive turns to starboard)."""
     return -delta

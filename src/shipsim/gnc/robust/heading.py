@@ -39,7 +39,7 @@ import numba
 import numpy as np
 from pydantic import Field
 
-from shipsim.conventions import wrap_pi
+from shipsim.conventions import earth_to_body, wrap_pi
 from shipsim.gnc._base import check_finite
 from shipsim.gnc.robust.ship_model import ManoeuvringModel
 from shipsim.models import StrictModel
@@ -115,7 +115,7 @@ class HeadingParams(StrictModel):
 def heading_step(p: HeadingKernelParams, s: Record, theta: float, r: float, theta_d: float, u: float) -> float:
     """One heading-control step; returns the rudder command, rad (positive turns to port)."""
     dt = p.dt
-    U = u - (p.current_x * math.cos(theta) + p.current_y * math.sin(theta))  # speed through the water
+    U = u - earth_to_body(p.current_x, p.current_y, theta)[0]  # speed through the water
     U = U if U > 0.5 else 0.5
     K = p.K_prime * U / p.L
     T = p.T_prime * p.L / U

@@ -59,7 +59,7 @@ import numba
 import numpy as np
 from pydantic import Field
 
-from shipsim.conventions import wrap_2pi, wrap_pi
+from shipsim.conventions import earth_to_body, wrap_2pi, wrap_pi
 from shipsim.gnc._base import check_finite
 from shipsim.gnc.contract import GuidanceOutput, missed_waypoint, reached_waypoint
 from shipsim.gnc.robust.ship_model import ManoeuvringModel
@@ -450,6 +450,26 @@ def _tangent_ahead(segs: np.ndarray, k: int, along: float, lead: float) -> float
 
 
 @numba.njit(cache=True)
+def _crab_parts(p: PathKernelParams, theta: float, u: float, v: float, chi_los: float) -> tuple[float, float]:
+    """The crab angle of the LOS heading in two parts (rad): the drift measured from the estimate (u, v over ground,
+    m/s) and the known current's share for the LOS course ``chi_los`` (see the module docstring).  Without
+    ``crab_known_current`` the first is atan2(v, u), the whole crab, and the second 0; with it the first is the
+    hull's own drift through the water and the second asin(c_perp / U_w), c_perp held within 0.95 U_w (a current
+    as fast as the ship across its course leaves no heading that holds the course).  Below 0.5 m/s both are 0."""
+    if not p.crab_known_current:
+        return (math.atan2(v, u) if math.sqrt(u * u + v * v) > 0.5 else 0.0), 0.0
+    u_c, v_c = earth_to_body(p.current_x, p.current_y, theta)
+    u_w = u - u_c
+    v_w = v - v_c
+    U_w = math.sqrt(u_w * u_w + v_w * v_w)
+    if U_w <= 0.5:
+        return 0.0, 0.0
+    c_perp = -p.current_x * math.sin(chi_los) + p.current_y * math.cos(chi_los)
+    ratio = min(max(c_perp / U_w, -0.95), 0.95)
+    return math.atan2(v_w, u_w), math.asin(ratio)
+
+
+@numba.njit(cache=True)
 def path_step(p: PathKernelParams, s: Record, x: float, y: float, theta: float, u: float, v: float, r: float
               ) -> GuidanceOutput:
     """One guidance step; see the module docstring."""
@@ -500,28 +520,12 @@ def path_step(p: PathKernelParams, s: Record, x: float, y: float, theta: float, 
         approach = -p.max_intercept
     chi_look = chi - approach
     beta = 0.0
-    U_w = U
     if p.crab:
-        if p.crab_known_current:
-            # the hull's own drift through the water, atan2(v_w, u_w), from the estimate less the known current ...
-            cth = math.cos(theta)
-            sth = math.sin(theta)
-            u_w = u - (p.current_x * cth + p.current_y * sth)
-            v_w = v - (-p.current_x * sth + p.current_y * cth)
-            U_w = math.sqrt(u_w * u_w + v_w * v_w)
-            b_now = math.atan2(v_w, u_w) if U_w > 0.5 else 0.0
-        else:
-            b_now = math.atan2(v, u) if U > 0.5 else 0.0
+        b_now, share = _crab_parts(p, theta, u, v, chi_look)
         if not s.initialised:
             s.beta = b_now
-        s.beta += wrap_pi(b_now - s.beta)  # the measured crab angle, unwrapped across +-pi as a state
-        beta = s.beta
-        if p.crab_known_current and U_w > 0.5:
-            # ... and the current's: the water velocity's direction phi with U_w sin(phi - chi) + c_perp = 0
-            c_perp = -p.current_x * math.sin(chi_look) + p.current_y * math.cos(chi_look)
-            ratio = c_perp / U_w
-            ratio = min(max(ratio, -0.95), 0.95)
-            beta += math.asin(ratio)
+        s.beta += wrap_pi(b_now - s.beta)  # the measured drift, unwrapped across +-pi as a state
+        beta = s.beta + share
     s.initialised = True
     psi_d = chi_look - beta
     x0 = wps[idx - 1, 0]

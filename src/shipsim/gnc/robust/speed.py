@@ -25,13 +25,13 @@ and squat depend on and the one the waypoints' set speeds give.
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numba
 import numpy as np
 from pydantic import Field
 
+from shipsim.conventions import earth_to_body
 from shipsim.gnc._base import check_finite
 from shipsim.gnc.allocation import AllocationKernelParams
 from shipsim.gnc.robust.ship_model import ManoeuvringModel
@@ -101,7 +101,7 @@ class SpeedParams(StrictModel):
 def speed_step(p: SpeedKernelParams, s: Record, u: float, v: float, r: float, u_d: float, theta: float) -> float:
     """One speed-control step; returns the thrust command tau, N."""
     dt = p.dt
-    u = u - (p.current_x * math.cos(theta) + p.current_y * math.sin(theta))  # surge through the water
+    u = u - earth_to_body(p.current_x, p.current_y, theta)[0]  # surge through the water
     if not s.initialised:
         s.initialised = True
         s.u_r = u

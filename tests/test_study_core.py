@@ -191,6 +191,53 @@ def test_a_study_s_runs_summarise_and_store():
     assert [c["completed"] for c in j["conditions"]] == [sum(o.condition == k for o in outs) for k in (0, 1)]
 
 
+def test_the_bin_and_run_tables_are_numpys_and_pandas_figures_run_by_run():
+    """The stacked statistics against the plain definitions, one bin and one run at a time: numpy's 1-D
+    nanpercentile and nanmax over the runs that reached a bin, pandas' NaN-skipping max and min of each run's
+    columns; with bins no run reached and bins only some reached (both of numpy's code paths)."""
+    import dataclasses
+
+    s = _study(runs=3)
+    outs = [compute_run(s, i) for i in range(3)]
+    rng = np.random.default_rng(5)
+    for k in range(5):  # more runs: copies with other excursions, some bins unreached
+        b = outs[k % 3].bins.copy()
+        for c in ("port_m", "stbd_m"):
+            b[c] = b[c] + rng.normal(0.0, 3.0, len(b))
+        gone = rng.random(len(b)) < 0.3
+        b.loc[gone, ["port_m", "stbd_m"]] = np.nan
+        b["width_m"] = b["port_m"] + b["stbd_m"]
+        outs.append(dataclasses.replace(outs[k % 3], index=3 + k, bins=b))
+    for o in outs:
+        o.bins.loc[0, ["port_m", "stbd_m", "width_m"]] = np.nan  # bin 0: no run reached it
+    summary = summarize(s, outs)
+    t = summary.bins_table
+    for j in range(len(t)):
+        for side in ("port", "stbd"):
+            col = np.array([o.bins[f"{side}_m"].iat[j] for o in outs])
+            reached = col[~np.isnan(col)]
+            for q in (50, 95, 99):
+                want = np.percentile(reached, q) if reached.size else np.nan
+                assert np.array_equal(t[f"{side}_p{q}_m"].iat[j], want, equal_nan=True), (j, side, q)
+            assert np.array_equal(t[f"{side}_max_m"].iat[j], reached.max() if reached.size else np.nan,
+                                  equal_nan=True)
+        assert t["runs"].iat[j] == sum(np.isfinite(o.bins["width_m"].iat[j]) for o in outs)
+        assert t["contact_runs"].iat[j] == sum(bool(o.bins["contact"].iat[j]) for o in outs)
+    assert t["runs"].iat[0] == 0 and np.isnan(t["port_p95_m"].iat[0])
+    assert (t["runs"] == len(outs)).any() and (t["runs"].iloc[1:] < len(outs)).any()  # both of numpy's paths
+    rows = summary.runs_table.set_index("index")
+    for o in outs:
+        b = o.bins
+        assert rows.at[o.index, "port_max_m"] == b["port_m"].max()
+        assert rows.at[o.index, "width_max_m"] == b["width_m"].max()
+        assert rows.at[o.index, "clearance_min_m"] == min(b["clearance_port_m"].min(), b["clearance_stbd_m"].min())
+    for c in summary.conditions:  # each condition's table from its own runs
+        mine = [o for o in outs if o.condition == c["index"]]
+        part = summary.bins_by_condition[summary.bins_by_condition["condition"] == c["index"]]
+        col = np.array([o.bins["stbd_m"].iat[3] for o in mine])
+        assert np.array_equal(part["stbd_p95_m"].iat[3], np.nanpercentile(col, 95), equal_nan=True)
+
+
 @pytest.mark.slow
 def test_an_outcome_round_trips_through_its_files(tmp_path):
     s = _study(runs=1)

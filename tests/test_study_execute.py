@@ -115,6 +115,47 @@ def test_dask_local_gives_the_local_pools_runs_bit_for_bit(study: Study, referen
 
 
 @pytest.mark.slow
+def test_dask_by_scheduler_address_in_chunks_gives_the_local_pools_runs(study: Study, reference,
+                                                                        tmp_path: Path) -> None:
+    """A scheduler given by its address is a remote cluster: the runs come back with their files encoded, and
+    20 runs on 2 workers go two to a task at first (the guided chunks), one at the end."""
+    from distributed import LocalCluster
+
+    from shipsim.studies.execute import _dask_chunk
+
+    assert [_dask_chunk(n, 2) for n in (20, 16, 15, 8, 7, 1)] == [2, 2, 1, 1, 1, 1]
+    assert _dask_chunk(500, 2) == 8  # at most 8 a task
+    ref, _ = reference
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        summary = run_study(study, runs=20, dask=cluster.scheduler_address, out=tmp_path / "remote",
+                            progress=False, report=False)
+    doc = summary.to_json()
+    assert (doc["completed"], doc["failed"], doc["computed"]) == (20, 0, 20)
+    assert_same_runs(tmp_path / "remote", ref, range(20))
+    for i in range(20):  # the JSON records the parent wrote from the workers' encoding, and a local worker's
+        a = (tmp_path / "remote" / "runs" / f"run_{i:05d}.json").read_text()
+        assert a == (ref / "runs" / f"run_{i:05d}.json").read_text(), i
+
+
+@pytest.mark.slow
+def test_a_dask_chunk_whose_worker_always_dies_fails_only_that_run(study: Study, reference,
+                                                                   tmp_path: Path) -> None:
+    """Run 5 goes in a task of two (chunks of 2 for 20 runs on 2 workers) and kills its worker: the task fails as a
+    whole (no retry allowed), its runs go again one a task, run 4 completes, run 5 fails for itself."""
+    ref, _ = reference
+    log = tmp_path / "tries"
+    summary = run_study(study, runs=20, workers=2, dask="local", max_retries=0, out=tmp_path / "w",
+                        progress=False, report=False, compute=partial(study_faults.die_always, str(log), 5))
+    doc = summary.to_json()
+    assert study_faults.tries(log) == [5, 5]  # in its chunk, then alone
+    assert (doc["completed"], doc["failed"]) == (19, 1)
+    assert "died too often" in doc["failures"]["5"]
+    done = [i for i in range(20) if i != 5]
+    assert RunOutcome.stored(tmp_path / "w" / "runs") == done
+    assert_same_runs(tmp_path / "w", ref, done)
+
+
+@pytest.mark.slow
 def test_a_study_killed_by_sigkill_resumes_to_the_uninterrupted_result(study_file: Path, reference,
                                                                        tmp_path: Path) -> None:
     ref, ref_doc = reference

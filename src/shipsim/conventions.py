@@ -50,6 +50,11 @@ def wrap_2pi(angle: float) -> float:
     return a
 
 
+_wrap_2pi_py = wrap_2pi.py_func
+""":func:`wrap_2pi` as plain Python (the same operations; fmod is exact in both) for the configuration's
+conversions below: a process that only reads a configuration, such as a study's parent, loads no compiled code."""
+
+
 @numba.njit(cache=True)
 def wrap_pi(angle: float) -> float:
     """Wrap an angle (rad) to [-pi, pi)."""
@@ -70,7 +75,7 @@ def psi_to_theta(psi: float) -> float:
 
 def toward_deg_to_rad(toward_deg: float) -> float:
     """Direction of travel in degrees from east counterclockwise -> internal radians (same convention)."""
-    return wrap_2pi(math.radians(toward_deg))
+    return _wrap_2pi_py(math.radians(toward_deg))
 
 
 def from_deg_to_toward_rad(from_deg: float) -> float:
@@ -79,7 +84,7 @@ def from_deg_to_toward_rad(from_deg: float) -> float:
     A wind from north (0 deg) blows toward south: 270 deg from east counterclockwise.
     """
     toward_north_cw = math.radians(from_deg) + math.pi
-    return wrap_2pi(0.5 * math.pi - toward_north_cw)
+    return _wrap_2pi_py(0.5 * math.pi - toward_north_cw)
 
 
 @numba.njit(cache=True)

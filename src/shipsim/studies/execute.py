@@ -10,18 +10,22 @@ Executors, and what each guarantees:
   ``forkserver`` (a fresh, single-threaded process that has imported the study code; never ``fork``, which
   would copy the parent's threads and numba state).  Each worker computes its run with
   :func:`~shipsim.studies.outcome.compute_run` and stores it in the folder itself, and returns to the parent
-  only the outcome without its time series, so the parent is no bottleneck.  At most ``workers`` runs are in
-  flight.  A worker that dies (killed, crashed) breaks the pool: the runs in flight that were not stored are
+  only the outcome without its time series, so the parent is no bottleneck.  At most two runs a worker are in
+  flight (one computing, the next queued, so that no worker waits for its result to reach the parent before it
+  gets another run).  A worker that dies (killed, crashed) breaks the pool: the runs in flight that were not stored are
   *lost*, each loss counts as a try, and a new pool is started in which the lost runs are re-run one at a time
   (nothing else in flight), so that a later death is the run's own.  A run lost more than ``max_retries`` times,
   the last time alone in flight, is marked failed with the reason, and the study goes on; a run lost only beside
   others is never failed for it.
 * **Dask** (``dask="local"`` or a scheduler address ``"tcp://host:port"``): the runs are submitted to a
   ``distributed`` cluster (``"local"`` starts a ``LocalCluster`` of ``workers`` single-threaded worker
-  processes).  The workers need not share the folder: each outcome comes back whole to this process, which
-  stores it.  A worker that dies has its run re-run by the scheduler; with ``"local"`` the scheduler allows
-  ``max_retries`` such failures per run (``distributed.scheduler.allowed-failures``), with a remote scheduler its
-  own setting holds; then the run is failed (``KilledWorker``).
+  processes, forked from the same forkserver as the local pool's).  The runs go a few to a task while many are
+  left, one to a task at the end.  A local cluster's workers store their runs in the folder themselves, as the
+  local pool's do; a remote cluster's need not share the folder: each outcome comes back with its files encoded
+  (the series as Parquet bytes, the JSON record) to this process, which writes them.  A worker that dies has its
+  task re-run by the scheduler; with ``"local"`` the scheduler allows ``max_retries`` such failures per task
+  (``distributed.scheduler.allowed-failures``), with a remote scheduler its own setting holds; then a task of
+  several runs has them queued again one a task, and a task of one run is failed (``KilledWorker``).
 
 Either way a run gives the same result bit for bit (its seed comes from the study seed and its index, and each
 worker runs the same compiled code in a process of its own).  A run whose computation raises is failed at once
@@ -64,6 +68,12 @@ SUMMARY_FILE = "summary.json"
 
 GEOPACKAGE_FILE = "study.gpkg"
 """The study's geometry for GIS tools (:func:`shipsim.studies.gis.write_geopackage`), in the channel's CRS."""
+
+_IN_FLIGHT_PER_WORKER = 2
+"""Runs in flight a local pool worker: the one it computes and the next, queued."""
+
+_DASK_CHUNK_MAX = 8
+"""The most runs a Dask task computes (:func:`_dask_chunk`)."""
 
 _PARENT_POLL_S = 0.5
 """How often a pool worker checks that the study's process is still alive, s."""
@@ -112,34 +122,54 @@ def _pool_task(index: int) -> RunOutcome | RunFailure:
     """Compute run ``index`` and store it in the folder; the outcome without its time series goes back."""
     if _WORKER.get("error"):
         return RunFailure(index, f"the worker process could not start: {_WORKER['error']}", fatal=True)
-    try:
-        outcome = _WORKER["compute"](_WORKER["study"], index)
-    except Exception as exc:
-        return RunFailure(index, f"{type(exc).__name__}: {exc}")
-    if outcome.status is RunStatus.ERROR:
-        return RunFailure(index, outcome.message or "the run could not be computed")
-    try:
-        outcome.write(Path(_WORKER["runs_dir"]), _WORKER["timeseries"])
-    except Exception as exc:
-        return RunFailure(index, f"storing the run: {type(exc).__name__}: {exc}")
-    return dataclasses.replace(outcome, timeseries=None)
+    return _compute_and_store(_WORKER["compute"], _WORKER["study"], index, _WORKER["runs_dir"],
+                              _WORKER["timeseries"])
 
 
-def _dask_task(compute: ComputeRun, study: Study, index: int, timeseries: str
-               ) -> tuple[RunOutcome, bytes | None] | RunFailure:
-    """Compute run ``index`` on a Dask worker; the outcome goes back without its time series, which the worker
-    encodes as the Parquet file the study stores (the folder may not be reachable from the worker; the bytes are
-    a quarter of the pickled float64 series in the default compact form, and the parent only writes them)."""
+def _compute_and_store(compute: ComputeRun, study: Study, index: int, runs_dir: str, timeseries: str
+                       ) -> RunOutcome | RunFailure:
+    """Compute run ``index`` and store it in ``runs_dir`` (a worker on this machine); the outcome goes back
+    without its time series."""
     try:
         outcome = compute(study, index)
     except Exception as exc:
         return RunFailure(index, f"{type(exc).__name__}: {exc}")
     if outcome.status is RunStatus.ERROR:
         return RunFailure(index, outcome.message or "the run could not be computed")
-    encoded = None
-    if outcome.timeseries is not None and timeseries != "none":
-        encoded = timeseries_bytes(outcome.timeseries, timeseries)
-    return dataclasses.replace(outcome, timeseries=None), encoded
+    try:
+        outcome.write(Path(runs_dir), timeseries)
+    except Exception as exc:
+        return RunFailure(index, f"storing the run: {type(exc).__name__}: {exc}")
+    return dataclasses.replace(outcome, timeseries=None)
+
+
+def _dask_task(compute: ComputeRun, study: Study, indices: list[int], timeseries: str, runs_dir: str | None = None
+               ) -> list[RunOutcome | tuple[RunOutcome, bytes | None, str] | RunFailure]:
+    """Compute runs ``indices`` (a chunk: one Dask task) on a Dask worker.  On this machine's cluster
+    (``runs_dir`` given) the worker stores each run in the folder itself, as a local pool worker does, and the
+    outcome goes back without its time series.  On a remote cluster (the folder may not be reachable) each outcome
+    goes back with the files the study stores encoded here: the series as the Parquet file's bytes (a quarter of
+    the pickled float64 series in the default compact form) and the run's JSON record, so that the parent only
+    writes them."""
+    out: list[RunOutcome | tuple[RunOutcome, bytes | None, str] | RunFailure] = []
+    for index in indices:
+        if runs_dir is not None:
+            out.append(_compute_and_store(compute, study, index, runs_dir, timeseries))
+            continue
+        try:
+            outcome = compute(study, index)
+        except Exception as exc:
+            out.append(RunFailure(index, f"{type(exc).__name__}: {exc}"))
+            continue
+        if outcome.status is RunStatus.ERROR:
+            out.append(RunFailure(index, outcome.message or "the run could not be computed"))
+            continue
+        encoded = None
+        if outcome.timeseries is not None and timeseries != "none":
+            encoded = timeseries_bytes(outcome.timeseries, timeseries)
+        outcome = dataclasses.replace(outcome, timeseries=None)
+        out.append((outcome, encoded, outcome.record()))
+    return out
 
 
 # ---- parent side -----------------------------------------------------------------------------------------------
@@ -158,8 +188,10 @@ class _Collector:
         self.computed = 0
         """Runs computed (and stored) by this call."""
 
-    def done(self, result: RunOutcome | RunFailure, *, store: bool = False, encoded: bytes | None = None) -> None:
-        """A run ended: ``store`` it first when the worker did not (Dask: its series ``encoded`` as Parquet)."""
+    def done(self, result: RunOutcome | RunFailure, *, store: bool = False, encoded: bytes | None = None,
+             record: str | None = None) -> None:
+        """A run ended: ``store`` it first when the worker did not (Dask: its series ``encoded`` as Parquet and its
+        JSON ``record``, as the worker encoded them)."""
         if isinstance(result, RunFailure):
             if result.fatal:
                 raise ShipsimError(result.reason)
@@ -167,7 +199,7 @@ class _Collector:
             self.bar.advance(failed=True)
             return
         if store:
-            result.write(self.folder.runs_dir, self.timeseries, encoded)
+            result.write(self.folder.runs_dir, self.timeseries, encoded, record)
             result = dataclasses.replace(result, timeseries=None)
         self.outcomes[result.index] = result
         self.failed.pop(result.index, None)
@@ -259,7 +291,8 @@ def _run_local(study: Study, todo: Iterable[int], folder: StudyFolder, workers: 
 def _pool_round(pool: ProcessPoolExecutor, n: int, pending: deque[int], suspects: deque[int],
                 collect: _Collector) -> list[int]:
     """Feed ``pool`` until the runs are done or it breaks: the suspects first, each alone in flight, then up to
-    ``n`` pending runs at a time.  Returns the runs lost with the pool (in flight when it broke)."""
+    :data:`_IN_FLIGHT_PER_WORKER` x ``n`` pending runs at a time.  Returns the runs lost with the pool (in flight
+    when it broke)."""
     inflight: dict[Future[RunOutcome | RunFailure], int] = {}
     lost: list[int] = []
     alone: int | None = None
@@ -290,7 +323,7 @@ def _pool_round(pool: ProcessPoolExecutor, n: int, pending: deque[int], suspects
             if not submit(alone):
                 suspects.appendleft(alone)
                 return lost
-        while alone is None and not suspects and pending and len(inflight) < n:
+        while alone is None and not suspects and pending and len(inflight) < _IN_FLIGHT_PER_WORKER * n:
             if not submit(pending[0]):
                 broken = True
                 break
@@ -308,18 +341,45 @@ def _pool_round(pool: ProcessPoolExecutor, n: int, pending: deque[int], suspects
     return lost
 
 
+def _dask_chunk(queued: int, slots: int) -> int:
+    """Runs per Dask task with ``queued`` runs left for ``slots`` worker threads: a few runs a task while many
+    are left (a task costs the scheduler, the client and the worker a few milliseconds each, a twentieth of a
+    run), shrinking to one at the end so that no worker is left computing a long chunk alone (guided
+    scheduling)."""
+    return max(1, min(_DASK_CHUNK_MAX, queued // (4 * slots)))
+
+
+def _local_cluster(workers: int) -> Any:
+    """A Dask ``LocalCluster`` of ``workers`` single-threaded worker processes, started as the local pool's are:
+    forked from the forkserver that has imported the study code (Dask's default, ``spawn``, imports it again in
+    every worker, about two seconds each)."""
+    import dask
+    from distributed import LocalCluster
+    from distributed.utils import get_mp_context
+
+    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+        # Dask sets its forkserver preload once per process, at its first call; ours replaces it (without effect
+        # when a local pool has started the forkserver already: its workers import distributed after the fork)
+        get_mp_context().set_forkserver_preload(["distributed", "shipsim.studies.outcome"])
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                            silence_logs=logging.ERROR)
+
+
 def _run_dask(study: Study, todo: Iterable[int], address: str, workers: int, max_retries: int,
               compute: ComputeRun, collect: _Collector) -> None:
-    """Compute ``todo`` on a Dask cluster (``"local"``: a LocalCluster of ``workers`` processes)."""
+    """Compute ``todo`` on a Dask cluster (``"local"``: a LocalCluster of ``workers`` processes).  The runs go in
+    chunks (:func:`_dask_chunk`).  A task that fails as a whole (its worker died too often, or its result could
+    not travel) beside others has its runs re-run one at a time with nothing else in flight (the scheduler counts
+    a worker's death against every task the worker held), so that a run is failed only for a failure of its own,
+    as on the local pool."""
     import dask
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
 
     cluster: Any = None
     with dask.config.set({"distributed.scheduler.allowed-failures": max_retries}):
         try:
             if address == "local":
-                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, silence_logs=logging.ERROR)
+                cluster = _local_cluster(workers)
                 client = Client(cluster)
             else:
                 client = Client(address, timeout="20s")
@@ -329,31 +389,57 @@ def _run_dask(study: Study, todo: Iterable[int], address: str, workers: int, max
             raise InputError(f"--dask: cannot reach the scheduler {address!r}: {exc}") from None
     try:
         slots = max(1, sum(client.nthreads().values()))
+        runs_dir = str(collect.folder.runs_dir) if cluster is not None else None
+        """The folder, where the workers are on this machine (they store their runs themselves)."""
         queue = deque(todo)
-        futures: dict[Any, int] = {}
+        suspects: deque[int] = deque()
+        """Runs of a task that failed beside others: each re-run alone."""
+        futures: dict[Any, list[int]] = {}
+        alone: list[Any] = []
+        """The suspect's task in flight alone, if any."""
         ready = as_completed()
 
+        def send(chunk: list[int]) -> Any:
+            fut = client.submit(_dask_task, compute, study, chunk, collect.timeseries, runs_dir, pure=False,
+                                key=f"shipsim-study-{study.name}-{chunk[0]:05d}-{len(chunk)}-{os.getpid()}-"
+                                    f"{time.time_ns()}")
+            futures[fut] = chunk
+            ready.add(fut)
+            return fut
+
         def submit() -> None:
+            if suspects:  # the suspects first, each with nothing beside it
+                if not futures:
+                    alone[:] = [send([suspects.popleft()])]
+                return
             while queue and len(futures) < 2 * slots:
-                index = queue.popleft()
-                fut = client.submit(_dask_task, compute, study, index, collect.timeseries, pure=False,
-                                    key=f"shipsim-study-{study.name}-{index:05d}-{os.getpid()}-{time.time_ns()}")
-                futures[fut] = index
-                ready.add(fut)
+                send([queue.popleft() for _ in range(min(len(queue), _dask_chunk(len(queue), slots)))])
 
         submit()
         for fut in ready:
-            index = futures.pop(fut)
-            encoded = None
+            chunk = futures.pop(fut)
+            was_alone = bool(alone) and alone[0] is fut
+            if was_alone:
+                alone.clear()
             try:
                 got = fut.result()
-                result, encoded = (got, None) if isinstance(got, RunFailure) else got
             except Exception as exc:  # KilledWorker (the worker died too often), or the result could not travel
-                kind = type(exc).__name__
-                why = "its Dask worker died too often" if kind == "KilledWorker" else "it could not be computed"
-                result = RunFailure(index, f"{why} ({kind}: {exc})")
+                fut.release()
+                if was_alone:
+                    kind = type(exc).__name__
+                    why = "its Dask worker died too often" if kind == "KilledWorker" else "it could not be computed"
+                    collect.done(RunFailure(chunk[0], f"{why} ({kind}: {exc})"))
+                else:
+                    suspects.extend(chunk)
+                submit()
+                continue
             fut.release()
-            collect.done(result, store=True, encoded=encoded)
+            for item in got:
+                if isinstance(item, (RunFailure, RunOutcome)):  # failed, or stored by the worker
+                    collect.done(item)
+                else:
+                    result, encoded, record = item
+                    collect.done(result, store=True, encoded=encoded, record=record)
             submit()
     finally:
         client.close()

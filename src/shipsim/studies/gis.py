@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import functools
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -150,10 +151,11 @@ def write_geopackage(summary: StudySummary, path: str | Path) -> Path:
     import pyogrio.raw
     import shapely
 
-    from shipsim.studies.channel import centreline as centreline_of
     from shipsim.studies.report import map_lines
 
-    out = Path(path)
+    final = Path(path)
+    out = final.with_name(f".{final.stem}.tmp{final.suffix or '.gpkg'}")
+    """Written here, then moved onto ``path`` whole (a reader never sees half a GeoPackage)."""
     if out.exists():
         out.unlink()
     g = map_lines(summary)
@@ -168,6 +170,26 @@ def write_geopackage(summary: StudySummary, path: str | Path) -> Path:
             pyogrio.raw.write(str(out), shapely.to_wkb(np.asarray(geoms, dtype=object)),
                               [np.asarray(fields[n]) for n in names], names, layer=name, driver="GPKG",
                               geometry_type=kind, crs=crs, append=out.exists())
+
+    # SQLite syncs the file at every layer's commit, and a sync after a study has written hundreds of megabytes
+    # of time series waits for the disk to take them all (about a second here); the file is moved into place
+    # only once complete, so the syncs buy nothing
+    previous = pyogrio.get_gdal_config_option("OGR_SQLITE_SYNCHRONOUS")
+    pyogrio.set_gdal_config_options({"OGR_SQLITE_SYNCHRONOUS": "OFF"})
+    try:
+        _write_layers(summary, g, layer)
+    finally:
+        pyogrio.set_gdal_config_options({"OGR_SQLITE_SYNCHRONOUS": previous})
+    out.replace(final)
+    return final
+
+
+def _write_layers(summary: StudySummary, g: dict[str, Any], layer: Callable[..., None]) -> None:
+    """The GeoPackage's layers (see the module docstring) from :func:`~shipsim.studies.report.map_lines`'s ``g``,
+    each written by ``layer(name, geometries, fields, kind)``."""
+    import shapely
+
+    from shipsim.studies.channel import centreline as centreline_of
 
     layer("centreline", [shapely.LineString(g["centreline"])], {"name": np.array([summary.study.name])},
           "LineString")
@@ -212,7 +234,6 @@ def write_geopackage(summary: StudySummary, path: str | Path) -> Path:
         layer("contacts", shapely.points(np.concatenate(px), np.concatenate(py)),
               {"run": np.concatenate(runs), "side": np.concatenate(sides),
                "chainage_m": np.concatenate(chain)}, "Point")
-    return out
 
 
 __all__ = ["STATIONS", "leg_widths", "read_channel_file", "sailing_crs", "write_geopackage"]

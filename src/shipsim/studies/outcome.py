@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import functools
 import json
-import math
 import os
 import warnings
 from dataclasses import dataclass, field
@@ -64,19 +63,20 @@ class RunOutcome:
     warnings: list[str] = field(default_factory=list)
     """The run's range warnings (:attr:`shipsim.results.RunResult.warnings`)."""
 
-    @property
+    @functools.cached_property
     def contact(self) -> bool:
-        """The swept path left the channel somewhere (bank contact)."""
+        """The swept path left the channel somewhere (bank contact); computed once (the report, the map and the
+        statistics each ask)."""
         return bool(self.bins["contact"].any())
 
     def summary(self) -> dict[str, Any]:
         """The run's JSON-ready summary (what ``--only`` prints and the per-run table holds)."""
-        port, stbd = self.bins["port_m"], self.bins["stbd_m"]
+        b = frame_columns(self.bins, ("port_m", "stbd_m", "width_m", "clearance_port_m", "clearance_stbd_m"))
+        top = _skipna(np.fmax, b[:, :3])
         return json_safe({
             "index": self.index, "condition": self.condition, "seed": self.seed, "status": self.status.value,
-            "contact": self.contact, "port_max_m": port.max(), "stbd_max_m": stbd.max(),
-            "width_max_m": self.bins["width_m"].max(),
-            "clearance_min_m": min(self.bins["clearance_port_m"].min(), self.bins["clearance_stbd_m"].min()),
+            "contact": self.contact, "port_max_m": top[0], "stbd_max_m": top[1], "width_max_m": top[2],
+            "clearance_min_m": min(_skipna(np.fmin, b[:, 3:]).tolist()),
             **{k: self.metrics.get(k) for k in ("cte_mean", "cte_max", "we_mean", "we_max", "cte_path_mean",
                                                  "cte_path_max", "rudder_rate_mean_deg_s", "reached_final",
                                                  "finish_time_s", "steps", "sim_time_s", "ukc_min_m", "success_path",
@@ -91,10 +91,11 @@ class RunOutcome:
         """File stem of run ``index`` in a study folder."""
         return f"run_{index:05d}"
 
-    def write(self, folder: str | os.PathLike[str], timeseries: str = "full", encoded: bytes | None = None) -> Path:
+    def write(self, folder: str | os.PathLike[str], timeseries: str = "full", encoded: bytes | None = None,
+              record: str | None = None) -> Path:
         """Store this run in ``folder`` (time series first, in the form ``timeseries`` of
         :data:`TIMESERIES_MODES`, or the Parquet bytes ``encoded`` when the series was encoded elsewhere, then the
-        JSON that marks the run as stored)."""
+        JSON that marks the run as stored: :meth:`record`, or ``record`` when it was encoded elsewhere)."""
         d = Path(folder)
         d.mkdir(parents=True, exist_ok=True)
         stem = self.stem(self.index)
@@ -106,13 +107,21 @@ class RunOutcome:
             tmp = d / f".{stem}.parquet.tmp"
             tmp.write_bytes(encoded)
             tmp.replace(d / f"{stem}.parquet")
-        doc = {"index": self.index, "condition": self.condition, "seed": self.seed, "status": self.status.value,
-               "message": self.message, "warnings": list(self.warnings), "metrics": json_safe(self.metrics),
-               "bins": _columns(self.bins), "track": _columns(self.track)}
         tmp = d / f".{stem}.json.tmp"
-        tmp.write_text(json.dumps(doc))
+        tmp.write_text(self.record() if record is None else record)
         tmp.replace(d / f"{stem}.json")
         return d / f"{stem}.json"
+
+    def record(self) -> str:
+        """The run's stored JSON (status, metrics, bins, decimated track; what :meth:`read` loads), encoded by
+        orjson (every float the shortest text that reads back to the same float64, NaN and infinities null)."""
+        import orjson
+
+        return orjson.dumps({
+            "index": self.index, "condition": self.condition, "seed": self.seed, "status": self.status.value,
+            "message": self.message, "warnings": list(self.warnings), "metrics": json_safe(self.metrics),
+            "bins": _columns(self.bins), "track": _columns(self.track)},
+            option=orjson.OPT_SERIALIZE_NUMPY).decode("utf-8")
 
     @classmethod
     def read(cls, folder: str | os.PathLike[str], index: int, *, timeseries: bool = False) -> RunOutcome:
@@ -137,12 +146,28 @@ class RunOutcome:
         return sorted(int(p.stem.removeprefix("run_")) for p in d.glob("run_*.json")) if d.is_dir() else []
 
 
-def _columns(df: pd.DataFrame) -> dict[str, list[Any]]:
-    """A frame's columns as JSON lists (NaN and infinities as None), fast: a study stores one per run."""
-    out: dict[str, list[Any]] = {}
+def frame_columns(df: pd.DataFrame, names: tuple[str, ...] | list[str]) -> np.ndarray:
+    """The columns ``names`` of a small frame as one float64 array (rows x len(names)), fast: the frame as one
+    array, then the columns by position (each ``df[name]``, or a list of names, costs pandas tens to hundreds of
+    microseconds; a study asks this of every run's bins and track)."""
+    return df.to_numpy(np.float64)[:, [df.columns.get_loc(c) for c in names]]
+
+
+def _skipna(reduce: np.ufunc, columns: np.ndarray) -> np.ndarray:
+    """``reduce`` (``np.fmax`` or ``np.fmin``, which skip NaN) down each column of ``columns`` (rows x k): NaN
+    where a column is empty or all NaN, as pandas' ``max`` and ``min`` give."""
+    if columns.shape[0] == 0:
+        return np.full(columns.shape[1], np.nan)
+    return reduce.reduce(columns, axis=0)
+
+
+def _columns(df: pd.DataFrame) -> dict[str, np.ndarray]:
+    """A frame's columns as the arrays :meth:`RunOutcome.record` encodes: floats as contiguous float64 (orjson
+    writes NaN and infinities as null), booleans and integers as they are."""
+    out: dict[str, np.ndarray] = {}
     for c in df.columns:
-        values = df[c].to_numpy().tolist()
-        out[str(c)] = [None if isinstance(v, float) and not math.isfinite(v) else v for v in values]
+        a = df[c].to_numpy()
+        out[str(c)] = np.ascontiguousarray(a, dtype=np.float64 if a.dtype.kind == "f" else a.dtype)
     return out
 
 
@@ -267,6 +292,7 @@ __all__ = [
     "RunOutcome",
     "compute_run",
     "decimated_track",
+    "frame_columns",
     "run_bins",
     "timeseries_bytes",
     "timeseries_table",

@@ -25,6 +25,7 @@ from matplotlib.collections import LineCollection
 
 from shipsim.plots import save_figure
 from shipsim.studies.channel import centreline, channel_edges
+from shipsim.studies.outcome import frame_columns
 from shipsim.studies.stats import StudySummary
 
 FIGURES = ("tracks", "width", "excursions", "contact")
@@ -55,8 +56,8 @@ def map_lines(summary: StudySummary) -> dict[str, Any]:
         "centreline": np.asarray(summary.study.channel.centreline, dtype=np.float64),
         "edges": {"port": port_edge, "starboard": stbd_edge},
         "tracks": [{"index": o.index, "condition": o.condition, "status": o.status.value, "contact": o.contact,
-                    "x": o.track["x"].to_numpy(np.float64), "y": o.track["y"].to_numpy(np.float64)}
-                   for o in summary.outcomes],
+                    "x": xy[:, 0].copy(), "y": xy[:, 1].copy()}
+                   for o, xy in ((o, frame_columns(o.track, ("x", "y"))) for o in summary.outcomes)],
         "envelopes": {},
     }
     if not summary.bins_table.empty:
@@ -144,7 +145,7 @@ def plot_tracks(summary: StudySummary, path: Path) -> Path:
     ax.plot(stbd_edge[:, 0], stbd_edge[:, 1], color="saddlebrown", lw=1.5)
     cl = np.asarray(ch.centreline)
     ax.plot(cl[:, 0], cl[:, 1], "--", color="goldenrod", lw=1.0, label="centreline")
-    tracks = [np.column_stack([o.track["x"].to_numpy(), o.track["y"].to_numpy()]) for o in summary.outcomes]
+    tracks = [frame_columns(o.track, ("x", "y")) for o in summary.outcomes]
     ax.add_collection(LineCollection(tracks, colors="tab:blue", linewidths=0.4, alpha=0.25))  # one artist
     if not summary.bins_table.empty:
         for q, style in ((95, "-"), (99, ":")):
@@ -213,8 +214,9 @@ def plot_excursions(summary: StudySummary, path: Path) -> Path:
     k = worst_bin(summary)
     fig, ax = plt.subplots(figsize=(8, 4))
     if k is not None:
-        port = np.array([o.bins["port_m"].iat[k] for o in summary.outcomes], dtype=float)
-        stbd = np.array([o.bins["stbd_m"].iat[k] for o in summary.outcomes], dtype=float)
+        stack = summary.bin_stack()
+        assert stack is not None  # a worst bin means runs
+        port, stbd = stack.port_m[:, k], stack.stbd_m[:, k]
         bins = max(5, min(40, int(math.sqrt(len(port)) * 2)))
         ax.hist(port[np.isfinite(port)], bins=bins, alpha=0.6, label="to port")
         ax.hist(stbd[np.isfinite(stbd)], bins=bins, alpha=0.6, label="to starboard")

@@ -22,7 +22,7 @@ import pandas as pd
 
 from shipsim.jsonsafe import json_safe
 from shipsim.studies.config import Study
-from shipsim.studies.outcome import RunOutcome
+from shipsim.studies.outcome import RunOutcome, frame_columns
 from shipsim.studies.pianc import PiancWidth, pianc_width
 
 Z95 = 1.959963984540054
@@ -43,36 +43,73 @@ def wilson_interval(k: int, n: int, z: float = Z95) -> tuple[float, float]:
     return lo, hi
 
 
+def _nanpercentile(a: np.ndarray, q: float) -> np.ndarray:
+    """``np.nanpercentile(a, q, axis=0)``, the same numbers, faster: the columns without NaN (the bins every run
+    reached) in one vectorized ``np.percentile`` (numpy takes the NaN path one column at a time)."""
+    full = ~np.isnan(a).any(axis=0)
+    out = np.empty(a.shape[1])
+    out[full] = np.percentile(a[:, full], q, axis=0)
+    if not full.all():
+        out[~full] = np.nanpercentile(a[:, ~full], q, axis=0)
+    return out
+
+
+@dataclass(frozen=True)
+class BinStack:
+    """The runs' per-bin figures stacked once (one row per run, one column per bin), so that every group of runs
+    (the study, each condition) takes its statistics from rows of the same arrays."""
+
+    chainage_m: np.ndarray
+    channel_width_m: np.ndarray
+    port_m: np.ndarray
+    stbd_m: np.ndarray
+    width_m: np.ndarray
+    ukc_min_m: np.ndarray
+    contact: np.ndarray
+
+    @classmethod
+    def of(cls, outcomes: list[RunOutcome]) -> BinStack:
+        """Stack the bins of ``outcomes`` (all of the same study, at least one)."""
+        first = outcomes[0].bins
+        cols = ("port_m", "stbd_m", "width_m", "contact", "ukc_min_m")
+        nan = np.full((len(first), 1), np.nan)
+        a = np.stack([frame_columns(o.bins, cols) if "ukc_min_m" in o.bins else
+                      np.hstack([frame_columns(o.bins, cols[:4]), nan]) for o in outcomes])
+        return cls(chainage_m=first["chainage_m"].to_numpy(), channel_width_m=first["channel_width_m"].to_numpy(),
+                   port_m=a[:, :, 0], stbd_m=a[:, :, 1], width_m=a[:, :, 2], ukc_min_m=a[:, :, 4],
+                   contact=a[:, :, 3] != 0.0)
+
+    def table(self, rows: np.ndarray | slice = slice(None)) -> pd.DataFrame:
+        """The per-bin table over the runs ``rows`` of the stack, see the module docstring."""
+        out = pd.DataFrame({"chainage_m": self.chainage_m, "channel_width_m": self.channel_width_m})
+        stack = {"port_m": self.port_m[rows], "stbd_m": self.stbd_m[rows], "width_m": self.width_m[rows]}
+        reached = np.isfinite(stack["width_m"])
+        out["runs"] = reached.sum(axis=0)
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN bins give NaN, on purpose
+            for name, col in (("port", "port_m"), ("stbd", "stbd_m"), ("swept_width", "width_m")):
+                for q in QUANTILES:
+                    out[f"{name}_p{q}_m"] = _nanpercentile(stack[col], q)
+                out[f"{name}_max_m"] = np.nanmax(stack[col], axis=0)
+        for q in QUANTILES[1:]:
+            out[f"width_p{q}_m"] = out[f"port_p{q}_m"] + out[f"stbd_p{q}_m"]
+            out[f"symmetric_width_p{q}_m"] = 2.0 * np.maximum(out[f"port_p{q}_m"], out[f"stbd_p{q}_m"])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN bins (deep water) give NaN, on purpose
+            out["ukc_min_m"] = np.nanmin(self.ukc_min_m[rows], axis=0)
+        contact = self.contact[rows]
+        out["contact_runs"] = contact.sum(axis=0)
+        n = contact.shape[0]
+        out["contact_probability"] = out["contact_runs"] / max(n, 1)
+        ci = [wilson_interval(int(k), n) for k in out["contact_runs"]]
+        out["contact_ci95_low"] = [c[0] for c in ci]
+        out["contact_ci95_high"] = [c[1] for c in ci]
+        return out
+
+
 def bin_statistics(outcomes: list[RunOutcome]) -> pd.DataFrame:
     """The per-bin table over ``outcomes`` (all of the same study), see the module docstring."""
-    first = outcomes[0].bins
-    out = pd.DataFrame({"chainage_m": first["chainage_m"].to_numpy(),
-                        "channel_width_m": first["channel_width_m"].to_numpy()})
-    stack = {c: np.vstack([o.bins[c].to_numpy(np.float64) for o in outcomes]) for c in ("port_m", "stbd_m", "width_m")}
-    reached = np.isfinite(stack["width_m"])
-    out["runs"] = reached.sum(axis=0)
-    with np.errstate(all="ignore"), warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN bins give NaN, on purpose
-        for name, col in (("port", "port_m"), ("stbd", "stbd_m"), ("swept_width", "width_m")):
-            for q in QUANTILES:
-                out[f"{name}_p{q}_m"] = np.nanpercentile(stack[col], q, axis=0)
-            out[f"{name}_max_m"] = np.nanmax(stack[col], axis=0)
-    for q in QUANTILES[1:]:
-        out[f"width_p{q}_m"] = out[f"port_p{q}_m"] + out[f"stbd_p{q}_m"]
-        out[f"symmetric_width_p{q}_m"] = 2.0 * np.maximum(out[f"port_p{q}_m"], out[f"stbd_p{q}_m"])
-    ukc = np.vstack([o.bins["ukc_min_m"].to_numpy(np.float64) if "ukc_min_m" in o.bins else
-                     np.full(len(o.bins), np.nan) for o in outcomes])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN bins (deep water) give NaN, on purpose
-        out["ukc_min_m"] = np.nanmin(ukc, axis=0)
-    contact = np.vstack([o.bins["contact"].to_numpy(bool) for o in outcomes])
-    out["contact_runs"] = contact.sum(axis=0)
-    n = max(len(outcomes), 1)
-    out["contact_probability"] = out["contact_runs"] / n
-    ci = [wilson_interval(int(k), len(outcomes)) for k in out["contact_runs"]]
-    out["contact_ci95_low"] = [c[0] for c in ci]
-    out["contact_ci95_high"] = [c[1] for c in ci]
-    return out
+    return BinStack.of(outcomes).table()
 
 
 def _finite_max(s: pd.Series) -> float | None:
@@ -87,10 +124,12 @@ def _finite_min(s: pd.Series) -> float | None:
     return float(v.min()) if v.size else None
 
 
-def _group(label: str, outcomes: list[RunOutcome]) -> tuple[dict[str, Any], pd.DataFrame | None]:
-    if not outcomes:
+def _group(label: str, outcomes: list[RunOutcome], stack: BinStack | None, rows: np.ndarray | slice
+           ) -> tuple[dict[str, Any], pd.DataFrame | None]:
+    """A group's figures and per-bin table: ``outcomes`` are the rows ``rows`` of ``stack``."""
+    if not outcomes or stack is None:
         return {"name": label, "completed": 0}, None
-    bins = bin_statistics(outcomes)
+    bins = stack.table(rows)
     k = sum(o.contact for o in outcomes)
     return {
         "name": label, "completed": len(outcomes), "contact_runs": k,
@@ -118,6 +157,15 @@ class StudySummary:
     pianc: PiancWidth
     out: str | None = None
     extra: dict[str, Any] = field(default_factory=dict)
+    stack: BinStack | None = field(default=None, repr=False)
+    """The completed runs' bins stacked (:meth:`bin_stack`)."""
+
+    def bin_stack(self) -> BinStack | None:
+        """The completed runs' per-bin figures as arrays (one row per run in :attr:`outcomes`' order), or None
+        without runs."""
+        if self.stack is None and self.outcomes:
+            self.stack = BinStack.of(self.outcomes)
+        return self.stack
 
     def warnings(self) -> list[dict[str, Any]]:
         """The distinct range warnings of the completed runs, in the order first met, each with the number of runs
@@ -166,11 +214,14 @@ def summarize(study: Study, outcomes: list[RunOutcome], failed: dict[int, str] |
     runs = sorted(outcomes, key=lambda o: o.index)
     labels = [c.label(i) for i, c in enumerate(study.conditions)]
     runs_table = pd.DataFrame([{**o.summary(), "condition_name": labels[o.condition]} for o in runs])
-    _, bins = _group("all", runs)
+    stack = BinStack.of(runs) if runs else None
+    _, bins = _group("all", runs, stack, slice(None))
     conditions = []
     per_condition = []
+    condition = np.array([o.condition for o in runs], dtype=np.int64)
     for ci, label in enumerate(labels):
-        group, cbins = _group(label, [o for o in runs if o.condition == ci])
+        rows = np.flatnonzero(condition == ci)
+        group, cbins = _group(label, [runs[i] for i in rows], stack, rows)
         conditions.append({"index": ci, "weight": study.conditions[ci].weight, **group})
         if cbins is not None:
             cbins.insert(0, "condition", ci)
@@ -179,8 +230,8 @@ def summarize(study: Study, outcomes: list[RunOutcome], failed: dict[int, str] |
         study=study, outcomes=runs, failed=dict(failed or {}), runs_table=runs_table,
         bins_table=bins if bins is not None else pd.DataFrame(), conditions=conditions,
         bins_by_condition=pd.concat(per_condition, ignore_index=True) if per_condition else pd.DataFrame(),
-        pianc=pianc_width(study),
+        pianc=pianc_width(study), stack=stack,
     )
 
 
-__all__ = ["QUANTILES", "StudySummary", "bin_statistics", "summarize", "wilson_interval"]
+__all__ = ["QUANTILES", "BinStack", "StudySummary", "bin_statistics", "summarize", "wilson_interval"]

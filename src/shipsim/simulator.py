@@ -9,10 +9,11 @@ Kernels (``numba.njit(cache=True)``, no allocation), shared by every caller:
 :func:`advance` and :func:`simulate` are compiled without numba's reference counting (``_nrt=False``): they
 allocate nothing, and the atomic counts of the parameter records' arrays (the wave components, the bank
 segments), taken each time a record was bound in an inlined right-hand side, were a third of a step
-(``benchmarks/bare_mmg.py`` measures the loop against the same physics written bare).  :func:`advance` is called,
-not inlined into its callers: inlined (``inline="always"``), ``Simulator.run`` over the bare loop rose from 0.78 to
-0.85-0.92, but :func:`simulate` took 95 s to compile instead of 2 s and the step kernel 100 s instead of 50 s, on
-every new install's first run.
+(``benchmarks/bare_mmg.py`` measures the loop against the same physics written bare).  :func:`advance` is inlined
+into its callers by LLVM (``forceinline=True``): called, it took its two parameter records flattened into 230
+arguments at every step, a fifth of a step (``Simulator.run`` over the bare loop 0.79, inlined 0.94), and LLVM's
+inlining costs no compile time to speak of (numba's own, ``inline="always"``, made :func:`simulate` take 95 s to
+compile instead of 2 s); the results are the same bit for bit.
 
 The state is a :data:`shipsim.state.STATE_DTYPE` record (interface frame).  The parameters are two named
 records: ``vp`` (:class:`~shipsim.vessel.params.VesselParams`) and ``ep``
@@ -231,7 +232,7 @@ def grounded(x: float, y: float, t: float, theta: float, u: float, v: float, vp:
     return False
 
 
-@numba.njit(cache=True, _nrt=False)  # type: ignore[call-overload]  # numba's option, not in its stubs
+@numba.njit(cache=True, _nrt=False, forceinline=True)  # type: ignore[call-overload]  # numba's options
 def advance(state: Record, t: float, dt: float, rudder_cmd: float, propeller_cmd: float, vp: VesselParams,
             ep: EnvironmentParams) -> int:
     """Advance the LF ``state`` record (:data:`~shipsim.state.STATE_DTYPE`) at run time ``t`` s in place by one

@@ -29,6 +29,17 @@ def die_once(marker: str, kill_index: int, study: Study, index: int) -> RunOutco
     return compute_run(study, index)
 
 
+def die_after_storing(runs_dir: str, marker: str, kill_index: int, study: Study, index: int) -> RunOutcome:
+    """Run ``index``; the first time run ``kill_index`` runs, it is computed and stored in ``runs_dir`` (as the
+    pool worker would store it) and then its worker dies, before its result reaches the study's process."""
+    outcome = compute_run(study, index)
+    if index == kill_index and not os.path.exists(marker):
+        outcome.write(runs_dir, "compact")
+        _tried(marker, index)
+        os.kill(os.getpid(), signal.SIGKILL)
+    return outcome
+
+
 def die_always(log: str, kill_index: int, study: Study, index: int) -> RunOutcome:
     """Run ``index``; the worker computing run ``kill_index`` always dies (each try logged in ``log``)."""
     if index == kill_index:

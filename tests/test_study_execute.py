@@ -207,6 +207,30 @@ def test_a_worker_killed_mid_study_has_its_run_retried(study: Study, reference, 
 
 
 @pytest.mark.slow
+def test_a_queued_run_is_not_blamed_for_a_death_after_its_neighbour_was_stored(study: Study, reference,
+                                                                               tmp_path: Path) -> None:
+    """One worker, run 1 computing and run 2 queued behind it: run 1 is stored, then the worker dies.  Run 1 is
+    read back, run 2 (the only run lost, never started) is re-run, not failed, even with no retry allowed."""
+    ref, _ = reference
+    out, marker = tmp_path / "w", tmp_path / "died"
+    summary = run_study(study, runs=4, workers=1, max_retries=0, out=out, progress=False, report=False,
+                        compute=partial(study_faults.die_after_storing, str(out / "runs"), str(marker), 1))
+    doc = summary.to_json()
+    assert study_faults.tries(marker) == [1]
+    assert (doc["completed"], doc["failed"]) == (4, 0), doc["failures"]
+    assert_same_runs(out, ref, range(4))
+
+
+def test_a_study_storing_no_time_series_resumes_without_computing_again(study: Study, tmp_path: Path) -> None:
+    first = run_study(study, runs=3, workers=1, out=tmp_path / "s", progress=False, report=False,
+                      timeseries="none")
+    assert first.extra["computed"] == 3 and not list((tmp_path / "s" / "runs").glob("*.parquet"))
+    again = run_study(study, runs=3, workers=1, out=tmp_path / "s", resume=True, progress=False, report=False,
+                      timeseries="none")
+    assert again.extra["computed"] == 0 and again.to_json()["completed"] == 3
+
+
+@pytest.mark.slow
 def test_a_run_whose_worker_always_dies_is_failed_after_two_retries(study: Study, reference,
                                                                     tmp_path: Path) -> None:
     ref, _ = reference

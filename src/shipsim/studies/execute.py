@@ -24,8 +24,10 @@ Executors, and what each guarantees:
   local pool's do; a remote cluster's need not share the folder: each outcome comes back with its files encoded
   (the series as Parquet bytes, the JSON record) to this process, which writes them.  A worker that dies has its
   task re-run by the scheduler; with ``"local"`` the scheduler allows ``max_retries`` such failures per task
-  (``distributed.scheduler.allowed-failures``), with a remote scheduler its own setting holds; then a task of
-  several runs has them queued again one a task, and a task of one run is failed (``KilledWorker``).
+  (``distributed.scheduler.allowed-failures``), with a remote scheduler its own setting holds; then
+  (``KilledWorker``) the task's runs not stored yet are re-run one at a time with nothing else in flight, and a
+  run is failed only when its task fails so, alone (so a run that always kills its worker costs about twice
+  ``max_retries + 1`` deaths).
 
 Either way a run gives the same result bit for bit (its seed comes from the study seed and its index, and each
 worker runs the same compiled code in a process of its own).  A run whose computation raises is failed at once
@@ -164,11 +166,14 @@ def _dask_task(compute: ComputeRun, study: Study, indices: list[int], timeseries
         if outcome.status is RunStatus.ERROR:
             out.append(RunFailure(index, outcome.message or "the run could not be computed"))
             continue
-        encoded = None
-        if outcome.timeseries is not None and timeseries != "none":
-            encoded = timeseries_bytes(outcome.timeseries, timeseries)
-        outcome = dataclasses.replace(outcome, timeseries=None)
-        out.append((outcome, encoded, outcome.record()))
+        try:
+            encoded = None
+            if outcome.timeseries is not None and timeseries != "none":
+                encoded = timeseries_bytes(outcome.timeseries, timeseries)
+            outcome = dataclasses.replace(outcome, timeseries=None)
+            out.append((outcome, encoded, outcome.record()))
+        except Exception as exc:
+            out.append(RunFailure(index, f"encoding the run: {type(exc).__name__}: {exc}"))
     return out
 
 
@@ -271,7 +276,7 @@ def _run_local(study: Study, todo: Iterable[int], folder: StudyFolder, workers: 
         pool = ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_init_pool_worker,
                                    initargs=(compute, study, str(folder.runs_dir), collect.timeseries, os.getpid()))
         try:
-            lost = _pool_round(pool, n, pending, suspects, collect)
+            lost, blamed = _pool_round(pool, n, pending, suspects, collect)
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
         stored = set(folder.stored_indices())
@@ -281,7 +286,7 @@ def _run_local(study: Study, todo: Iterable[int], folder: StudyFolder, workers: 
         lost = [i for i in lost if i not in stored]
         for index in lost:  # each loss is a try; a run is failed only on a loss it was alone in flight for
             deaths[index] = deaths.get(index, 0) + 1
-            if len(lost) == 1 and deaths[index] > max_retries:
+            if index == blamed and deaths[index] > max_retries:
                 collect.done(RunFailure(index, f"its worker process died {deaths[index]} times (killed or crashed "
                                                f"while computing it; {max_retries} retries allowed)"))
             else:
@@ -289,10 +294,12 @@ def _run_local(study: Study, todo: Iterable[int], folder: StudyFolder, workers: 
 
 
 def _pool_round(pool: ProcessPoolExecutor, n: int, pending: deque[int], suspects: deque[int],
-                collect: _Collector) -> list[int]:
+                collect: _Collector) -> tuple[list[int], int | None]:
     """Feed ``pool`` until the runs are done or it breaks: the suspects first, each alone in flight, then up to
     :data:`_IN_FLIGHT_PER_WORKER` x ``n`` pending runs at a time.  Returns the runs lost with the pool (in flight
-    when it broke)."""
+    when it broke, queued ones included) and the suspect that was alone in flight when it broke, if any (the only
+    loss a run is blamed for: a queued run that never started, or a run whose neighbour was stored before the
+    worker died, is not)."""
     inflight: dict[Future[RunOutcome | RunFailure], int] = {}
     lost: list[int] = []
     alone: int | None = None
@@ -305,12 +312,17 @@ def _pool_round(pool: ProcessPoolExecutor, n: int, pending: deque[int], suspects
             return False
         return True
 
+    blamed: int | None = None
+
     def ended(fut: Future[RunOutcome | RunFailure]) -> bool:
         """Take a finished future's result; False when its run was lost with the pool."""
+        nonlocal blamed
         index = inflight.pop(fut)
         exc = fut.exception()
         if isinstance(exc, BrokenProcessPool):
             lost.append(index)
+            if index == alone:
+                blamed = index
             return False
         # another exception: the result could not travel back (pickling), computed but not usable
         collect.done(fut.result() if exc is None else RunFailure(index, f"{type(exc).__name__}: {exc}"))
@@ -322,7 +334,7 @@ def _pool_round(pool: ProcessPoolExecutor, n: int, pending: deque[int], suspects
             alone = suspects.popleft()
             if not submit(alone):
                 suspects.appendleft(alone)
-                return lost
+                return lost, None
         while alone is None and not suspects and pending and len(inflight) < _IN_FLIGHT_PER_WORKER * n:
             if not submit(pending[0]):
                 broken = True
@@ -338,7 +350,7 @@ def _pool_round(pool: ProcessPoolExecutor, n: int, pending: deque[int], suspects
     for fut in list(inflight):  # broken: each future still in flight ends with its result or the break
         wait([fut])
         ended(fut)
-    return lost
+    return lost, blamed
 
 
 def _dask_chunk(queued: int, slots: int) -> int:
@@ -353,16 +365,16 @@ def _local_cluster(workers: int) -> Any:
     """A Dask ``LocalCluster`` of ``workers`` single-threaded worker processes, started as the local pool's are:
     forked from the forkserver that has imported the study code (Dask's default, ``spawn``, imports it again in
     every worker, about two seconds each)."""
-    import dask
     from distributed import LocalCluster
     from distributed.utils import get_mp_context
 
-    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
-        # Dask sets its forkserver preload once per process, at its first call; ours replaces it (without effect
-        # when a local pool has started the forkserver already: its workers import distributed after the fork)
-        get_mp_context().set_forkserver_preload(["distributed", "shipsim.studies.outcome"])
-        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                            silence_logs=logging.ERROR)
+    # the caller keeps distributed.worker.multiprocessing-method at "forkserver" for the cluster's life (its
+    # nannies start a dead worker's successor by the setting of the time); Dask sets its forkserver preload once
+    # per process, at its first call, and ours replaces it (without effect when a local pool has started the
+    # forkserver already: its workers import distributed after the fork)
+    get_mp_context().set_forkserver_preload(["distributed", "shipsim.studies.outcome"])
+    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                        silence_logs=logging.ERROR)
 
 
 def _run_dask(study: Study, todo: Iterable[int], address: str, workers: int, max_retries: int,
@@ -373,20 +385,32 @@ def _run_dask(study: Study, todo: Iterable[int], address: str, workers: int, max
     a worker's death against every task the worker held), so that a run is failed only for a failure of its own,
     as on the local pool."""
     import dask
+    import distributed  # noqa: F401  # its defaults in dask's config first: a set() of keys new to the config
+    #                                  removes their whole section again on exit
+
+    settings: dict[str, Any] = {"distributed.scheduler.allowed-failures": max_retries}
+    if address == "local":
+        settings["distributed.worker.multiprocessing-method"] = "forkserver"  # for the cluster's life
+    with dask.config.set(settings):
+        _run_dask_on(study, todo, address, workers, compute, collect)
+
+
+def _run_dask_on(study: Study, todo: Iterable[int], address: str, workers: int, compute: ComputeRun,
+                 collect: _Collector) -> None:
+    """:func:`_run_dask` with its Dask settings in force."""
     from distributed import Client, as_completed
 
     cluster: Any = None
-    with dask.config.set({"distributed.scheduler.allowed-failures": max_retries}):
-        try:
-            if address == "local":
-                cluster = _local_cluster(workers)
-                client = Client(cluster)
-            else:
-                client = Client(address, timeout="20s")
-        except (OSError, TimeoutError, ValueError) as exc:
-            if cluster is not None:
-                cluster.close()
-            raise InputError(f"--dask: cannot reach the scheduler {address!r}: {exc}") from None
+    try:
+        if address == "local":
+            cluster = _local_cluster(workers)
+            client = Client(cluster)
+        else:
+            client = Client(address, timeout="20s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        if cluster is not None:
+            cluster.close()
+        raise InputError(f"--dask: cannot reach the scheduler {address!r}: {exc}") from None
     try:
         slots = max(1, sum(client.nthreads().values()))
         runs_dir = str(collect.folder.runs_dir) if cluster is not None else None
@@ -425,6 +449,14 @@ def _run_dask(study: Study, todo: Iterable[int], address: str, workers: int, max
                 got = fut.result()
             except Exception as exc:  # KilledWorker (the worker died too often), or the result could not travel
                 fut.release()
+                if runs_dir is not None:  # a local cluster's worker may have stored some of them before it went
+                    stored = set(collect.folder.stored_indices())
+                    for index in [i for i in chunk if i in stored]:
+                        collect.done(collect.folder.read(index))
+                    chunk = [i for i in chunk if i not in stored]
+                    if not chunk:
+                        submit()
+                        continue
                 if was_alone:
                     kind = type(exc).__name__
                     why = "its Dask worker died too often" if kind == "KilledWorker" else "it could not be computed"

@@ -155,7 +155,8 @@ def write_geopackage(summary: StudySummary, path: str | Path) -> Path:
 
     final = Path(path)
     out = final.with_name(f".{final.stem}.tmp{final.suffix or '.gpkg'}")
-    """Written here, then moved onto ``path`` whole (a reader never sees half a GeoPackage)."""
+    """Written here (GDAL wants the .gpkg extension; the study folder clears the name when a killed study left
+    it), then moved onto ``path`` whole (a reader never sees half a GeoPackage)."""
     if out.exists():
         out.unlink()
     g = map_lines(summary)
@@ -178,6 +179,9 @@ def write_geopackage(summary: StudySummary, path: str | Path) -> Path:
     pyogrio.set_gdal_config_options({"OGR_SQLITE_SYNCHRONOUS": "OFF"})
     try:
         _write_layers(summary, g, layer)
+    except BaseException:
+        out.unlink(missing_ok=True)
+        raise
     finally:
         pyogrio.set_gdal_config_options({"OGR_SQLITE_SYNCHRONOUS": previous})
     out.replace(final)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 import os
 import warnings
 from dataclasses import dataclass, field
@@ -66,7 +67,8 @@ class RunOutcome:
     @functools.cached_property
     def contact(self) -> bool:
         """The swept path left the channel somewhere (bank contact); computed once (the report, the map and the
-        statistics each ask)."""
+        statistics each ask), so :attr:`bins` is not to be changed after it is read (make a new outcome with
+        ``dataclasses.replace``)."""
         return bool(self.bins["contact"].any())
 
     def summary(self) -> dict[str, Any]:
@@ -108,7 +110,7 @@ class RunOutcome:
             tmp.write_bytes(encoded)
             tmp.replace(d / f"{stem}.parquet")
         tmp = d / f".{stem}.json.tmp"
-        tmp.write_text(self.record() if record is None else record)
+        tmp.write_text(self.record() if record is None else record, encoding="utf-8")
         tmp.replace(d / f"{stem}.json")
         return d / f"{stem}.json"
 
@@ -127,7 +129,7 @@ class RunOutcome:
     def read(cls, folder: str | os.PathLike[str], index: int, *, timeseries: bool = False) -> RunOutcome:
         """Load run ``index`` from ``folder`` (its time series too when asked)."""
         d = Path(folder)
-        doc = json.loads((d / f"{cls.stem(index)}.json").read_text())
+        doc = json.loads((d / f"{cls.stem(index)}.json").read_text(encoding="utf-8"))
         bins = pd.DataFrame({c: doc["bins"].get(c, [None] * len(doc["bins"]["chainage_m"])) for c in BIN_COLUMNS}
                             ).astype({"contact": bool})
         for col in BIN_COLUMNS:
@@ -161,13 +163,16 @@ def _skipna(reduce: np.ufunc, columns: np.ndarray) -> np.ndarray:
     return reduce.reduce(columns, axis=0)
 
 
-def _columns(df: pd.DataFrame) -> dict[str, np.ndarray]:
-    """A frame's columns as the arrays :meth:`RunOutcome.record` encodes: floats as contiguous float64 (orjson
-    writes NaN and infinities as null), booleans and integers as they are."""
-    out: dict[str, np.ndarray] = {}
+def _columns(df: pd.DataFrame) -> dict[str, np.ndarray | list[Any]]:
+    """A frame's columns as :meth:`RunOutcome.record` encodes them: floats as contiguous float64 (orjson writes
+    NaN and infinities as null), booleans and integers as they are, anything else as a list of Python values."""
+    out: dict[str, np.ndarray | list[Any]] = {}
     for c in df.columns:
         a = df[c].to_numpy()
-        out[str(c)] = np.ascontiguousarray(a, dtype=np.float64 if a.dtype.kind == "f" else a.dtype)
+        if a.dtype.kind in "fbiu":
+            out[str(c)] = np.ascontiguousarray(a, dtype=np.float64 if a.dtype.kind == "f" else a.dtype)
+        else:
+            out[str(c)] = [None if isinstance(v, float) and not math.isfinite(v) else v for v in a.tolist()]
     return out
 
 

@@ -124,9 +124,10 @@ class StudyFolder:
         self.close()
 
     def _remove_temporaries(self) -> None:
-        """Remove the temporary files a killed study left (``.name.tmp``); complete runs stay."""
+        """Remove the temporary files a killed study left (``.name.tmp``, the GeoPackage's ``.name.tmp.gpkg``);
+        complete runs stay."""
         for folder in (self.path, self.runs_dir):
-            for p in folder.glob(".*.tmp"):
+            for p in [*folder.glob(".*.tmp"), *folder.glob(".*.tmp.gpkg")]:
                 p.unlink(missing_ok=True)
 
     # ---- contents ------------------------------------------------------------------------------------------
@@ -142,9 +143,9 @@ class StudyFolder:
         return doc
 
     def stored_indices(self) -> list[int]:
-        """Indices of the runs stored in the folder (their JSON and time series are there)."""
-        return [i for i in RunOutcome.stored(self.runs_dir)
-                if (self.runs_dir / f"{RunOutcome.stem(i)}.parquet").is_file()]
+        """Indices of the runs stored in the folder: their JSON is there (written last, after the time series the
+        study keeps, if any: a study run with ``--timeseries none`` has no series to wait for)."""
+        return RunOutcome.stored(self.runs_dir)
 
     def read(self, index: int, *, timeseries: bool = False) -> RunOutcome:
         """Stored run ``index`` (without its time series unless asked)."""

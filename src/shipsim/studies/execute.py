@@ -128,16 +128,24 @@ def _pool_task(index: int) -> RunOutcome | RunFailure:
                               _WORKER["timeseries"])
 
 
-def _compute_and_store(compute: ComputeRun, study: Study, index: int, runs_dir: str, timeseries: str
-                       ) -> RunOutcome | RunFailure:
-    """Compute run ``index`` and store it in ``runs_dir`` (a worker on this machine); the outcome goes back
-    without its time series."""
+def _compute(compute: ComputeRun, study: Study, index: int) -> RunOutcome | RunFailure:
+    """Run ``index`` computed, or why it could not be (it raised, or ended in error)."""
     try:
         outcome = compute(study, index)
     except Exception as exc:
         return RunFailure(index, f"{type(exc).__name__}: {exc}")
     if outcome.status is RunStatus.ERROR:
         return RunFailure(index, outcome.message or "the run could not be computed")
+    return outcome
+
+
+def _compute_and_store(compute: ComputeRun, study: Study, index: int, runs_dir: str, timeseries: str
+                       ) -> RunOutcome | RunFailure:
+    """Compute run ``index`` and store it in ``runs_dir`` (a worker on this machine); the outcome goes back
+    without its time series."""
+    outcome = _compute(compute, study, index)
+    if isinstance(outcome, RunFailure):
+        return outcome
     try:
         outcome.write(Path(runs_dir), timeseries)
     except Exception as exc:
@@ -158,13 +166,9 @@ def _dask_task(compute: ComputeRun, study: Study, indices: list[int], timeseries
         if runs_dir is not None:
             out.append(_compute_and_store(compute, study, index, runs_dir, timeseries))
             continue
-        try:
-            outcome = compute(study, index)
-        except Exception as exc:
-            out.append(RunFailure(index, f"{type(exc).__name__}: {exc}"))
-            continue
-        if outcome.status is RunStatus.ERROR:
-            out.append(RunFailure(index, outcome.message or "the run could not be computed"))
+        outcome = _compute(compute, study, index)
+        if isinstance(outcome, RunFailure):
+            out.append(outcome)
             continue
         try:
             encoded = None
@@ -192,6 +196,15 @@ class _Collector:
         self.bar = bar
         self.computed = 0
         """Runs computed (and stored) by this call."""
+
+    def recover(self, indices: list[int]) -> list[int]:
+        """Of runs whose worker went before their results came back, take those stored in the folder (a worker
+        stores a run before it returns it) as done; returns the others, in order."""
+        stored = set(self.folder.stored_indices())
+        for index in indices:
+            if index in stored:
+                self.done(self.folder.read(index))
+        return [i for i in indices if i not in stored]
 
     def done(self, result: RunOutcome | RunFailure, *, store: bool = False, encoded: bytes | None = None,
              record: str | None = None) -> None:
@@ -279,12 +292,8 @@ def _run_local(study: Study, todo: Iterable[int], folder: StudyFolder, workers: 
             lost, blamed = _pool_round(pool, n, pending, suspects, collect)
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
-        stored = set(folder.stored_indices())
-        for index in lost:
-            if index in stored:  # it was stored before its worker went: read it back
-                collect.done(folder.read(index))
-        lost = [i for i in lost if i not in stored]
-        for index in lost:  # each loss is a try; a run is failed only on a loss it was alone in flight for
+        # each loss of a run not stored is a try; a run is failed only on a loss it was alone in flight for
+        for index in collect.recover(lost):
             deaths[index] = deaths.get(index, 0) + 1
             if index == blamed and deaths[index] > max_retries:
                 collect.done(RunFailure(index, f"its worker process died {deaths[index]} times (killed or crashed "
@@ -419,7 +428,7 @@ def _run_dask_on(study: Study, todo: Iterable[int], address: str, workers: int, 
         suspects: deque[int] = deque()
         """Runs of a task that failed beside others: each re-run alone."""
         futures: dict[Any, list[int]] = {}
-        alone: list[Any] = []
+        alone: Any = None
         """The suspect's task in flight alone, if any."""
         ready = as_completed()
 
@@ -432,9 +441,10 @@ def _run_dask_on(study: Study, todo: Iterable[int], address: str, workers: int, 
             return fut
 
         def submit() -> None:
+            nonlocal alone
             if suspects:  # the suspects first, each with nothing beside it
                 if not futures:
-                    alone[:] = [send([suspects.popleft()])]
+                    alone = send([suspects.popleft()])
                 return
             while queue and len(futures) < 2 * slots:
                 send([queue.popleft() for _ in range(min(len(queue), _dask_chunk(len(queue), slots)))])
@@ -442,22 +452,16 @@ def _run_dask_on(study: Study, todo: Iterable[int], address: str, workers: int, 
         submit()
         for fut in ready:
             chunk = futures.pop(fut)
-            was_alone = bool(alone) and alone[0] is fut
+            was_alone = fut is alone
             if was_alone:
-                alone.clear()
+                alone = None
             try:
                 got = fut.result()
             except Exception as exc:  # KilledWorker (the worker died too often), or the result could not travel
                 fut.release()
                 if runs_dir is not None:  # a local cluster's worker may have stored some of them before it went
-                    stored = set(collect.folder.stored_indices())
-                    for index in [i for i in chunk if i in stored]:
-                        collect.done(collect.folder.read(index))
-                    chunk = [i for i in chunk if i not in stored]
-                    if not chunk:
-                        submit()
-                        continue
-                if was_alone:
+                    chunk = collect.recover(chunk)
+                if was_alone and chunk:
                     kind = type(exc).__name__
                     why = "its Dask worker died too often" if kind == "KilledWorker" else "it could not be computed"
                     collect.done(RunFailure(chunk[0], f"{why} ({kind}: {exc})"))

@@ -17,9 +17,10 @@ where the swept path left the channel, at that run's largest excursion there).
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import warnings
-from collections.abc import Callable
+from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -145,99 +146,97 @@ def leg_widths(pts: np.ndarray, polygon: Any, key: str = "channel.file") -> list
     return out
 
 
+@contextlib.contextmanager
+def _written_whole(path: Path) -> Iterator[Path]:
+    """A temporary name beside ``path`` to write a GeoPackage to, moved onto ``path`` once the block ends well and
+    removed when it raises (a reader never sees half a file; GDAL wants the .gpkg extension, and the study folder
+    clears the name when a killed study left it).  SQLite's syncs are off meanwhile: it syncs at every layer's
+    commit, and a sync after a study has written hundreds of megabytes of time series waits for the disk to take
+    them all (about a second here), for nothing, as the file is moved into place only once complete."""
+    import pyogrio
+
+    out = path.with_name(f".{path.stem}.tmp{path.suffix or '.gpkg'}")
+    out.unlink(missing_ok=True)
+    previous = pyogrio.get_gdal_config_option("OGR_SQLITE_SYNCHRONOUS")
+    pyogrio.set_gdal_config_options({"OGR_SQLITE_SYNCHRONOUS": "OFF"})
+    try:
+        yield out
+    except BaseException:
+        out.unlink(missing_ok=True)
+        raise
+    finally:
+        pyogrio.set_gdal_config_options({"OGR_SQLITE_SYNCHRONOUS": previous})
+    out.replace(path)
+
+
 def write_geopackage(summary: StudySummary, path: str | Path) -> Path:
     """Write the study's geometry (see the module docstring) to a GeoPackage in the channel's CRS (none: the
     study's own metres, written without a CRS)."""
     import pyogrio.raw
     import shapely
 
+    from shipsim.studies.channel import centreline as centreline_of
     from shipsim.studies.report import map_lines
 
     final = Path(path)
-    out = final.with_name(f".{final.stem}.tmp{final.suffix or '.gpkg'}")
-    """Written here (GDAL wants the .gpkg extension; the study folder clears the name when a killed study left
-    it), then moved onto ``path`` whole (a reader never sees half a GeoPackage)."""
-    if out.exists():
-        out.unlink()
     g = map_lines(summary)
     crs = summary.study.channel.crs
+    with _written_whole(final) as out:
 
-    def layer(name: str, geoms: Any, fields: dict[str, np.ndarray], kind: str) -> None:
-        if len(geoms) == 0:
-            return
-        names = list(fields)
-        with warnings.catch_warnings():  # a channel in local metres has no CRS, on purpose
-            warnings.filterwarnings("ignore", message="'crs' was not provided")
-            pyogrio.raw.write(str(out), shapely.to_wkb(np.asarray(geoms, dtype=object)),
-                              [np.asarray(fields[n]) for n in names], names, layer=name, driver="GPKG",
-                              geometry_type=kind, crs=crs, append=out.exists())
+        def layer(name: str, geoms: Any, fields: dict[str, np.ndarray], kind: str) -> None:
+            if len(geoms) == 0:
+                return
+            names = list(fields)
+            with warnings.catch_warnings():  # a channel in local metres has no CRS, on purpose
+                warnings.filterwarnings("ignore", message="'crs' was not provided")
+                pyogrio.raw.write(str(out), shapely.to_wkb(np.asarray(geoms, dtype=object)),
+                                  [np.asarray(fields[n]) for n in names], names, layer=name, driver="GPKG",
+                                  geometry_type=kind, crs=crs, append=out.exists())
 
-    # SQLite syncs the file at every layer's commit, and a sync after a study has written hundreds of megabytes
-    # of time series waits for the disk to take them all (about a second here); the file is moved into place
-    # only once complete, so the syncs buy nothing
-    previous = pyogrio.get_gdal_config_option("OGR_SQLITE_SYNCHRONOUS")
-    pyogrio.set_gdal_config_options({"OGR_SQLITE_SYNCHRONOUS": "OFF"})
-    try:
-        _write_layers(summary, g, layer)
-    except BaseException:
-        out.unlink(missing_ok=True)
-        raise
-    finally:
-        pyogrio.set_gdal_config_options({"OGR_SQLITE_SYNCHRONOUS": previous})
-    out.replace(final)
+        layer("centreline", [shapely.LineString(g["centreline"])], {"name": np.array([summary.study.name])},
+              "LineString")
+        edges = g["edges"]
+        layer("edges", [shapely.LineString(edges["port"]), shapely.LineString(edges["starboard"])],
+              {"side": np.array(["port", "starboard"])}, "LineString")
+        tracks = [t for t in g["tracks"] if len(t["x"]) >= 2]
+        layer("tracks", [shapely.LineString(np.column_stack([t["x"], t["y"]])) for t in tracks],
+              {"run": np.array([t["index"] for t in tracks], dtype=np.int64),
+               "condition": np.array([t["condition"] for t in tracks], dtype=np.int64),
+               "status": np.array([t["status"] for t in tracks]),
+               "contact": np.array([int(bool(t["contact"])) for t in tracks], dtype=np.int64)}, "LineString")
+        env = [(k, np.asarray(v, dtype=float)) for k, v in g["envelopes"].items()]
+        env = [(k, v[np.all(np.isfinite(v), axis=1)]) for k, v in env]
+        env = [(k, v) for k, v in env if v.shape[0] >= 2]
+        layer("envelopes", [shapely.LineString(v) for _, v in env],
+              {"side": np.array([k.split("_")[0] for k, _ in env]),
+               "quantile": np.array([int(k.split("_p")[1]) for k, _ in env], dtype=np.int64)}, "LineString")
+        # contacts: per run and contact bin, the point of its largest excursion on the side that left the channel
+        cl = centreline_of(summary.study.channel)
+        px, py, runs, sides, chain = [], [], [], [], []
+        for o in summary.outcomes:
+            b = o.bins
+            hit = b["contact"].to_numpy(bool)
+            if not hit.any():
+                continue
+            half = 0.5 * b["channel_width_m"].to_numpy(np.float64)[hit]
+            port = b["port_m"].to_numpy(np.float64)[hit]
+            on_port = port > half
+            off = np.where(on_port, port, -b["stbd_m"].to_numpy(np.float64)[hit])
+            ch = b["chainage_m"].to_numpy(np.float64)[hit]
+            s = np.minimum(ch + 0.5 * summary.study.bin_m, float(cl.chainage[-1]))
+            leg = np.clip(np.searchsorted(cl.chainage, s, side="right") - 1, 0, cl.x.size - 2)
+            a = s - cl.chainage[leg]
+            x, y = cl.x[leg] + a * cl.tx[leg], cl.y[leg] + a * cl.ty[leg]
+            px.append(x - off * cl.ty[leg])
+            py.append(y + off * cl.tx[leg])
+            runs.append(np.full(ch.size, o.index, dtype=np.int64))
+            sides.append(np.where(on_port, "port", "starboard"))
+            chain.append(ch)
+        if px:
+            layer("contacts", shapely.points(np.concatenate(px), np.concatenate(py)),
+                  {"run": np.concatenate(runs), "side": np.concatenate(sides),
+                   "chainage_m": np.concatenate(chain)}, "Point")
     return final
-
-
-def _write_layers(summary: StudySummary, g: dict[str, Any], layer: Callable[..., None]) -> None:
-    """The GeoPackage's layers (see the module docstring) from :func:`~shipsim.studies.report.map_lines`'s ``g``,
-    each written by ``layer(name, geometries, fields, kind)``."""
-    import shapely
-
-    from shipsim.studies.channel import centreline as centreline_of
-
-    layer("centreline", [shapely.LineString(g["centreline"])], {"name": np.array([summary.study.name])},
-          "LineString")
-    edges = g["edges"]
-    layer("edges", [shapely.LineString(edges["port"]), shapely.LineString(edges["starboard"])],
-          {"side": np.array(["port", "starboard"])}, "LineString")
-    tracks = [t for t in g["tracks"] if len(t["x"]) >= 2]
-    layer("tracks", [shapely.LineString(np.column_stack([t["x"], t["y"]])) for t in tracks],
-          {"run": np.array([t["index"] for t in tracks], dtype=np.int64),
-           "condition": np.array([t["condition"] for t in tracks], dtype=np.int64),
-           "status": np.array([t["status"] for t in tracks]),
-           "contact": np.array([int(bool(t["contact"])) for t in tracks], dtype=np.int64)}, "LineString")
-    env = [(k, np.asarray(v, dtype=float)) for k, v in g["envelopes"].items()]
-    env = [(k, v[np.all(np.isfinite(v), axis=1)]) for k, v in env]
-    env = [(k, v) for k, v in env if v.shape[0] >= 2]
-    layer("envelopes", [shapely.LineString(v) for _, v in env],
-          {"side": np.array([k.split("_")[0] for k, _ in env]),
-           "quantile": np.array([int(k.split("_p")[1]) for k, _ in env], dtype=np.int64)}, "LineString")
-    # contacts: per run and contact bin, the point of its largest excursion on the side that left the channel
-    cl = centreline_of(summary.study.channel)
-    px, py, runs, sides, chain = [], [], [], [], []
-    for o in summary.outcomes:
-        b = o.bins
-        hit = b["contact"].to_numpy(bool)
-        if not hit.any():
-            continue
-        half = 0.5 * b["channel_width_m"].to_numpy(np.float64)[hit]
-        port = b["port_m"].to_numpy(np.float64)[hit]
-        on_port = port > half
-        off = np.where(on_port, port, -b["stbd_m"].to_numpy(np.float64)[hit])
-        ch = b["chainage_m"].to_numpy(np.float64)[hit]
-        s = np.minimum(ch + 0.5 * summary.study.bin_m, float(cl.chainage[-1]))
-        leg = np.clip(np.searchsorted(cl.chainage, s, side="right") - 1, 0, cl.x.size - 2)
-        a = s - cl.chainage[leg]
-        x, y = cl.x[leg] + a * cl.tx[leg], cl.y[leg] + a * cl.ty[leg]
-        px.append(x - off * cl.ty[leg])
-        py.append(y + off * cl.tx[leg])
-        runs.append(np.full(ch.size, o.index, dtype=np.int64))
-        sides.append(np.where(on_port, "port", "starboard"))
-        chain.append(ch)
-    if px:
-        layer("contacts", shapely.points(np.concatenate(px), np.concatenate(py)),
-              {"run": np.concatenate(runs), "side": np.concatenate(sides),
-               "chainage_m": np.concatenate(chain)}, "Point")
 
 
 __all__ = ["STATIONS", "leg_widths", "read_channel_file", "sailing_crs", "write_geopackage"]

@@ -621,7 +621,7 @@ def test_current_turn_growth_is_the_widest_over_ground_curvature_of_a_steady_tur
     water in a uniform current (x' = U cos psi + c_x, y' = U sin psi + c_y, psi' = r), take its radius of
     curvature from finite differences of the positions, and compare the widest over a 90 deg turn with the
     formula's (exact; the difference is the finite differences' and the formula's nine headings: 0.5 %)."""
-    from shipsim.gnc.robust.path import current_turn_growth
+    from shipsim.gnc.robust.path import current_turn_growth, turn_growths
 
     U, R, dt = 4.0, 400.0, 0.05
     for c, toward in ((1.2, 0.0), (1.2, math.pi / 2), (1.2, -2.5), (0.6, 1.0)):
@@ -636,7 +636,33 @@ def test_current_turn_growth_is_the_widest_over_ground_curvature_of_a_steady_tur
             radius = (dx * dx + dy * dy) ** 1.5 / np.abs(dx * ddy - dy * ddx)
             widest = float(np.max(radius[5:-5])) / R
             assert current_turn_growth(chi_in, chi_in + sweep, cx / U, cy / U) == pytest.approx(widest, rel=0.005)
+            # and heading by heading (the route plans each turn's circle on their mean)
+            at = np.linspace(0.0, 1.0, 9)
+            pointwise = np.interp(chi_in + sweep * at, psi if sweep > 0 else psi[::-1],
+                                  radius if sweep > 0 else radius[::-1]) / R
+            growths = turn_growths(chi_in, chi_in + sweep, cx / U, cy / U)
+            np.testing.assert_allclose(growths[1:-1], pointwise[1:-1], rtol=0.005)
     assert current_turn_growth(0.0, 1.0, 0.0, 0.0) == 1.0
+
+
+def test_the_wheel_over_lead_is_the_ships_time_laid_out_over_ground() -> None:
+    """The wheel-over lead is wheel_over_T Nomoto time constants at the speed through the water: in metres over
+    ground it grows by V_g / U_w.  A ship at 4 m/s through the water on a leg east before a turn north, placed
+    0.9 or 1.1 leads before its arc: with 1 m/s of current along the leg (5 m/s over ground, 1.25 leads) it already
+    steers into the turn at both, without current (1 lead) at the first only, stemming it (3 m/s, 0.75 leads) at
+    neither."""
+    m = identify_manoeuvring(load_vessel("tanker_l186"))
+    pp = PathParams(cte_lead_T=0.0, kick_angle=0.0)
+    lead = pp.wheel_over_T * m.T_prime * m.L
+    wp = np.array([[0.0, 0.0, 4.0], [4000.0, 0.0, 4.0], [4000.0, 4000.0, 4.0]])
+    for c, ground, turning in ((1.0, 5.0, (True, True)), (0.0, 4.0, (True, False)), (-1.0, 3.0, (False, False))):
+        g = PathGuidance(wp, m, pp, current=(c, 0.0))
+        arc = g.segments[g.segments[:, SEG_KIND] == 1.0][0]
+        for ahead, expected in zip((0.9 * lead, 1.1 * lead), turning, strict=True):
+            g.reset()
+            out = g.step(float(arc[SEG_X0]) - ahead, 0.0, 0.0, ground, 0.0)
+            assert (wrap_pi(out.theta_d) > 1e-6) == expected, (c, ahead / lead)
+            assert wrap_pi(out.theta_d) >= -1e-12  # never away from the turn
 
 
 def test_a_turn_planned_in_a_following_current_is_wider_than_in_a_head_current() -> None:

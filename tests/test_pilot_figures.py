@@ -17,7 +17,7 @@ from typer.testing import CliRunner
 
 from shipsim.cli import app
 from shipsim.environment import environment_from_dict
-from shipsim.generated import MAX_CROSS_CURRENT, MAX_WIND_RUDDER, generated_scenario
+from shipsim.generated import MAX_CROSS_CURRENT, MAX_STEADY_RUDDER, generated_scenario
 from shipsim.identification import default_speed, identify_manoeuvring
 from shipsim.metrics import limits, path_frame, recovery
 from shipsim.run import run_scenario
@@ -112,7 +112,13 @@ def test_generated_scenarios_keep_their_stated_rules(seed: int) -> None:
     windy = environment_from_dict({"water_depth": h, "wind": env.wind.model_dump(mode="json")}, "check")
     if env.wind.speed >= 0.5:
         worst = max(abs(straight_course(v, windy, speed, heading=float(c)).rudder_deg) for c in chis)
-        assert worst <= math.degrees(MAX_WIND_RUDDER * v.rudder.max_angle) + 1e-6
+        assert worst <= math.degrees(MAX_STEADY_RUDDER * v.rudder.max_angle) + 1e-6
+    if env.waves is not None:  # the wind and the waves' mean drift together
+        sea = environment_from_dict({"water_depth": h, "wind": env.wind.model_dump(mode="json"),
+                                     "waves": env.waves.model_dump(mode="json")}, "check")
+        steady = [straight_course(v, sea, speed, heading=float(c)) for c in chis]
+        assert all(s.converged for s in steady)
+        assert max(abs(s.rudder_deg) for s in steady) <= math.degrees(MAX_STEADY_RUDDER * v.rudder.max_angle) + 1e-6
     # started on the steady crab: the velocity through the water is the set speed
     c = env.current
     u_w = sc.initial.u - c.speed * math.cos(c.direction - sc.initial.theta)

@@ -25,7 +25,11 @@ ship and the physics (its identified turning, its squat, the range of its model)
 * **Wind**: any direction, 0-15 m/s; then the steady course on each leg in that wind
   (:func:`shipsim.steady.straight_course`, with the ship's windage) must need at most half the rudder, else the
   wind is scaled down until it does (a pilot keeps half the rudder for the manoeuvre).
-* **Waves**: JONSWAP, any direction, H_s 0-2.5 m, T_p 5-10 s, and H_s at most 0.4 of the water depth.
+* **Waves**: JONSWAP, any direction, H_s 0-2.5 m, T_p 5-10 s, and H_s at most 0.4 of the water depth; then the
+  steady course on each leg in the wind and the waves' mean second-order drift (the sway force of a beam sea is of
+  the order of a strong beam wind's on a 186 m tanker) must need at most half the rudder, else H_s is scaled down
+  until it does (version 2: version 1 held the wind alone to the rule, and 11 of its first 200 scenarios needed
+  more than half the rudder, two of them more than all of it, to hold a leg in their sea).
 * **Start**: underway on the first leg's line at the set speed through the water, the self-propulsion propeller
   rate of that depth, heading into the current by its crab angle (the steady state of a ship sailing in it).
 * **End**: the run finishes within 50 m of the final waypoint or once past the line through it across the last leg
@@ -50,14 +54,16 @@ from shipsim.steady import straight_course
 from shipsim.vessel import load_vessel
 from shipsim.vessel.shallow import shallow_water_vessel
 
-GENERATOR_VERSION = 1
+GENERATOR_VERSION = 2
 """Part of every scenario's seed sequence: a change to what the generator draws gets a new version."""
 SHIPS = ("tanker_l186", "kvlcc2")
 H_OVER_T = (math.inf, 3.0, 2.0, 1.5, 1.3)
 MAX_CROSS_CURRENT = 0.34
 """Largest current over the set speed: sin(20 deg), a crab angle of at most 20 deg on any leg."""
-MAX_WIND_RUDDER = 0.5
-"""Largest steady rudder in the scenario's wind, over the rudder limit."""
+MAX_STEADY_RUDDER = 0.5
+"""Largest steady rudder in the scenario's wind and waves' mean drift, over the rudder limit."""
+MAX_WIND_RUDDER = MAX_STEADY_RUDDER
+"""The name of :data:`MAX_STEADY_RUDDER` before the waves' drift joined the rule (generator version 1)."""
 TUNING_SEEDS = range(0, 1000)
 """The seeds a pilot may be tuned on; report on seeds from 10000 on."""
 
@@ -66,10 +72,15 @@ def _leg_heading(p: tuple[float, float], q: tuple[float, float]) -> float:
     return math.atan2(q[1] - p[1], q[0] - p[0])
 
 
-def _wind_rudder(vessel_name: str, depth: float, speed: float, wind: dict[str, float], headings: list[float]) -> float:
-    """The largest steady rudder (rad) over the legs' headings in ``wind`` (no current, no waves)."""
+def _steady_rudder(vessel_name: str, depth: float, speed: float, wind: dict[str, float], headings: list[float],
+                  waves: dict[str, float] | None = None) -> float:
+    """The largest steady rudder (rad) over the legs' headings in ``wind`` and, if given, the mean drift of
+    ``waves`` (no current; the drift of the spectrum's components drawn with seed 0)."""
     v = load_vessel(vessel_name)
-    env = environment_from_dict({"water_depth": depth, "wind": wind}, "generated")
+    conf: dict[str, Any] = {"water_depth": depth, "wind": wind}
+    if waves is not None:
+        conf["waves"] = waves
+    env = environment_from_dict(conf, "generated")
     worst = 0.0
     for h in headings:
         s = straight_course(v, env, speed, heading=h)
@@ -111,11 +122,17 @@ def generated_scenario(seed: int, autopilot: str = "robust") -> Scenario:
     wave_dir = float(rng.uniform(0.0, 360.0))
     run_seed = int(rng.integers(0, 2**62))
     wind = {"speed": w_speed, "toward_deg": w_dir}
+    half = MAX_STEADY_RUDDER * v.rudder.max_angle
     for _ in range(20):  # scale the wind down until the steady course needs at most half the rudder
-        if w_speed < 0.5 or _wind_rudder(ship, depth, speed, wind, headings) <= MAX_WIND_RUDDER * v.rudder.max_angle:
+        if w_speed < 0.5 or _steady_rudder(ship, depth, speed, wind, headings) <= half:
             break
         w_speed *= 0.8
         wind = {"speed": w_speed, "toward_deg": w_dir}
+    for _ in range(20):  # then the sea down until the wind and the waves' mean drift together need at most that
+        if hs <= 0.05 or _steady_rudder(ship, depth, speed, wind, headings,
+                                        {"height": hs, "period": tp, "toward_deg": wave_dir}) <= half:
+            break
+        hs *= 0.8
     env: dict[str, Any] = {"name": f"generated_{seed}", "water_depth": depth,
                            "current": {"speed": c_speed, "toward_deg": c_dir}, "wind": wind}
     if hs > 0.05:
@@ -155,5 +172,5 @@ def generated_suite(count: int, seed: int = 0, autopilot: str = "robust") -> lis
     return [generated_scenario(seed + i, autopilot) for i in range(int(count))]
 
 
-__all__ = ["GENERATOR_VERSION", "MAX_CROSS_CURRENT", "MAX_WIND_RUDDER", "TUNING_SEEDS", "generated_scenario",
-           "generated_suite"]
+__all__ = ["GENERATOR_VERSION", "MAX_CROSS_CURRENT", "MAX_STEADY_RUDDER", "MAX_WIND_RUDDER", "TUNING_SEEDS",
+           "generated_scenario", "generated_suite"]

@@ -193,26 +193,28 @@ def _merge(a: _Vertex, b: _Vertex) -> _Vertex | None:
     return _Vertex(a.p + sol[0] * t1, a.chi_in, b.chi_out, a.wp_in, b.wp, tight=True)
 
 
-def current_turn_growth(chi_in: float, chi_out: float, cx_u: float, cy_u: float, samples: int = 9) -> float:
+def turn_growths(chi_in: float, chi_out: float, cx_u: float, cy_u: float, samples: int = 9) -> np.ndarray:
     """How much wider (> 1) or tighter (< 1) a turn from course ``chi_in`` to ``chi_out`` (rad) is over ground than
     through the water, for a ship turning at a steady rate in a uniform current of ``(cx_u, cy_u)`` (the current's
-    east and north components over the ship's speed through the water U, -): the largest over the turn's headings.
+    east and north components over the ship's speed through the water U, -): at ``samples`` headings evenly over
+    the turn, float64[samples].
 
     Through the water the ship sails a circle of radius R at rate r = U / R; over ground its velocity is V = U t + c
     (t its heading's unit vector) and its acceleration U r n (n the normal), so where it heads along t its track's
-    radius of curvature is |V|^3 / (U r (U + c.t)) = R (1 + 2 a + q)^(3/2) / (1 + a), a = c.t / U, q = |c|^2 / U^2.
-    The widest point of the turn sets the circle the route plans, so the turn can be sailed at the design rudder:
+    radius of curvature is |V|^3 / (U r (U + c.t)) = R (1 + 2 a + q)^(3/2) / (1 + a), a = c.t / U, q = |c|^2 / U^2:
     wider where the current follows the ship, tighter where it stems it.  Needs |c| < U (a current slower than the
     ship, as the generated scenarios and any sailable passage have)."""
     sweep = wrap_pi(chi_out - chi_in)
-    n = max(int(samples), 2)
+    t = chi_in + sweep * np.linspace(0.0, 1.0, max(int(samples), 2))
+    a = cx_u * np.cos(t) + cy_u * np.sin(t)
     q = cx_u * cx_u + cy_u * cy_u
-    worst = 0.0
-    for k in range(n):
-        t = chi_in + sweep * k / (n - 1)
-        a = cx_u * math.cos(t) + cy_u * math.sin(t)
-        worst = max(worst, (1.0 + 2.0 * a + q) ** 1.5 / max(1.0 + a, 1e-3))
-    return worst
+    return np.asarray((1.0 + 2.0 * a + q) ** 1.5 / np.maximum(1.0 + a, 1e-3), dtype=np.float64)
+
+
+def current_turn_growth(chi_in: float, chi_out: float, cx_u: float, cy_u: float, samples: int = 9) -> float:
+    """The widest of :func:`turn_growths` over the turn: the growth of the circle a ship at a steady rudder
+    needs to sail the whole turn without more rudder anywhere."""
+    return float(np.max(turn_growths(chi_in, chi_out, cx_u, cy_u, samples)))
 
 
 def smooth_route(waypoints: np.ndarray, R_design: float | Callable[[float, float], float], R_feasible: float = 0.0,
@@ -225,7 +227,7 @@ def smooth_route(waypoints: np.ndarray, R_design: float | Callable[[float, float
     tangent (Dubins 1957), so the ship is given a route it can sail; two turns the same way too close for that
     become one turn at the corner where their outer legs meet.  The start point and the final waypoint are circles
     of radius 0.  ``R_design`` may be a function of a corner's incoming and outgoing course (rad) instead (the
-    design radius of that turn, as in a current: :func:`current_turn_growth`).  Should that not give every circle
+    design radius of that turn, as in a current: :func:`turn_growths`).  Should that not give every circle
     its tangents (circles forced to R_feasible overlapping near the route's ends), the route falls back to
     the largest circles that fit inside 99.9 % of the legs (``share``)."""
     wp = waypoints
@@ -384,7 +386,8 @@ class PathParams(StrictModel):
                       current: tuple[float, float] = (0.0, 0.0)) -> PathKernelParams:
         """The kernel's record for a checked waypoint table and the ship ``model`` in a known uniform ``current``
         (east, north components, m/s): each turn's radius over ground is the design radius times
-        :func:`current_turn_growth` over the turn's course directions, with U the route's lowest set speed (the
+        :func:`turn_growths` averaged over the turn's course directions (the ship's rudder makes up the rest: a
+        little more where the current follows it, less where it stems it), with U the route's lowest set speed (the
         speed through the water the speed control holds)."""
         L = model.L
         cx, cy = float(current[0]), float(current[1])
@@ -394,7 +397,7 @@ class PathParams(StrictModel):
         R_design: float | Callable[[float, float], float] = R0
         if c > 0.0 and u_low > 0.5:
             def R_design(chi_in: float, chi_out: float) -> float:
-                return R0 * current_turn_growth(chi_in, chi_out, cx / u_low, cy / u_low)
+                return R0 * float(np.mean(turn_growths(chi_in, chi_out, cx / u_low, cy / u_low)))
         segments = smooth_route(waypoints, R_design, self.feasible_factor * model.R_min)
         return PathKernelParams(
             segments, waypoints, L, self.lookahead_L, self.lookahead_s, self.lookahead_min_L * L,
@@ -470,6 +473,18 @@ def _crab_parts(p: PathKernelParams, theta: float, u: float, v: float, chi_los: 
 
 
 @numba.njit(cache=True)
+def _ground_ratio(p: PathKernelParams, theta: float, u: float, v: float, U: float) -> float:
+    """The ship's speed over ground ``U`` over its speed through the water (the estimate (u, v) over ground, m/s,
+    less the known current), within 0.5-2: the factor that turns a lead set in the ship's own time (its Nomoto T at
+    its speed through the water) into metres along the ground.  Exactly 1 without a current."""
+    if U <= 0.5:
+        return 1.0
+    u_c, v_c = earth_to_body(p.current_x, p.current_y, theta)
+    U_w = math.sqrt((u - u_c) ** 2 + (v - v_c) ** 2)
+    return min(max(U / max(U_w, 0.5), 0.5), 2.0)
+
+
+@numba.njit(cache=True)
 def path_step(p: PathKernelParams, s: Record, x: float, y: float, theta: float, u: float, v: float, r: float
               ) -> GuidanceOutput:
     """One guidance step; see the module docstring."""
@@ -494,12 +509,14 @@ def path_step(p: PathKernelParams, s: Record, x: float, y: float, theta: float, 
         if reached_waypoint(x, y, xf, yf, p.R_w_final) or (
             p.end_at_final_line and missed_waypoint(x, y, wps[n - 2, 0], wps[n - 2, 1], xf, yf)):
             s.finished = True
-    chi = _tangent_ahead(segs, k, along, p.wheel_over_s)  # wheel-over: the path's direction lead metres ahead
+    ground = _ground_ratio(p, theta, u, v, U)
+    chi = _tangent_ahead(segs, k, along, ground * p.wheel_over_s)  # wheel-over: the path's direction lead m ahead
     delta = p.L * p.lookahead_L + p.lookahead_s * U
     if delta < p.lookahead_min:
         delta = p.lookahead_min
     elif delta > p.lookahead_max:
         delta = p.lookahead_max
+    delta *= ground
     turning_back = last and remaining < 0.0  # past the final waypoint's line outside R_w_final: turn back to it
     if turning_back:
         chi = math.atan2(yf - y, xf - x)
@@ -507,7 +524,7 @@ def path_step(p: PathKernelParams, s: Record, x: float, y: float, theta: float, 
     z_lead = e
     if p.cte_lead > 0.0 and U > 0.5 and not turning_back:
         # the error predicted T_lead = cte_lead_T T' L / U ahead: e + T_lead U sin(course over ground - chi)
-        z_lead += p.cte_lead * math.sin(theta + math.atan2(v, u) - chi_here)
+        z_lead += ground * p.cte_lead * math.sin(theta + math.atan2(v, u) - chi_here)
     if p.cte_rate_lead > 0.0 and U > 0.5 and not turning_back:
         # and the ship's turning relative to the path's: U T_r^2 (r - r_path) / 2, T_r = cte_rate_lead_T T' L / U
         r_path = segs[k, SEG_DIR] * U / segs[k, SEG_R] if segs[k, SEG_KIND] != 0.0 else 0.0
@@ -603,4 +620,5 @@ __all__ = [
     "path_step",
     "route_feasibility",
     "smooth_route",
+    "turn_growths",
 ]

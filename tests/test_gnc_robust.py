@@ -160,6 +160,36 @@ def test_observer_estimates_the_low_frequency_state_for_a_whole_hour_with_noise_
     assert np.abs(err_theta[-6000:]).max() < sensor.sigma_theta
 
 
+def test_observer_starts_its_yaw_rate_at_zero_and_finds_a_real_turn_within_its_time_constant() -> None:
+    """Oracle: a kinematic ship in a steady turn (r0 = 0.008 rad/s at 4 m/s, the rudder its Nomoto model's steady
+    r0 / K), sampled with the sensor's noise.  The first estimate's yaw rate is 0, not the noisy first sample
+    (module docstring); within 30 s the filter finds the turn.  Measured (three noise seeds): 0.0044-0.0052 rad/s
+    after 10 s, rms error 0.0004 rad/s over 30-60 s (sigma_r / 12); asserted sigma_r / 4 and a mean within 10 %
+    of r0."""
+    m = identify_manoeuvring("tanker_l186")
+    sp = SensorParams()
+    sigma = np.array([sp.sigma_x, sp.sigma_y, sp.sigma_theta, sp.sigma_xdot, sp.sigma_ydot, sp.sigma_r])
+    u, r0, dt = 4.0, 0.008, 0.1
+    for seed in range(3):
+        obs = ShipObserver(m, ObserverParams.from_sensor(sp, dt=dt))
+        rng = np.random.default_rng(seed)
+        x = y = 0.0
+        th = 1.0
+        est = np.empty(600)
+        for k in range(600):
+            obs.state_array["delta"] = r0 / m.K(u)
+            z = np.array([x, y, th % (2.0 * math.pi), u, 0.0, r0]) + sigma * rng.standard_normal(6)
+            est[k] = obs.step(z)[5]
+            if k == 0:
+                assert z[5] != 0.0 and est[0] == 0.0
+            x += dt * u * math.cos(th)
+            y += dt * u * math.sin(th)
+            th += dt * r0
+        tail = est[300:]
+        assert float(np.sqrt(np.mean((tail - r0) ** 2))) < sp.sigma_r / 4.0
+        assert abs(float(np.mean(tail)) - r0) < 0.1 * r0
+
+
 def test_observer_divergence_flag_trips_on_a_held_gps_jump() -> None:
     """Oracle: the module docstring's rule, a position innovation above ``divergence_gate_m`` (200 m) for
     ``divergence_steps`` (100) consecutive samples; a 1 km GPS jump held, fed to the kernel directly."""

@@ -17,6 +17,12 @@ first-order Nomoto model (:mod:`shipsim.gnc.robust.ship_model`), interface frame
 
 with K = K'U/L and T = T'L/U at the estimated speed, delta the rudder commanded in the previous step.
 
+Start: the first sample initialises the position, the velocities and the heading, the wave states and the bias
+start at 0, and so does the yaw rate: one IMU sample carries the yaw-rate noise (0.29 deg/s by default), of the
+order of a gentle turn's rate, and the heading controller's derivative gain turns a rate error into rudder (on
+generated scenario 136 a first sample of -0.8 deg/s held the tanker's rudder hard over for its first 16 s and set
+it 31 m off its leg).  A ship that does start in a turn has its rate found within the filter's time constant.
+
 Position channel: GPS position and the GPS/IMU body-frame velocities with a kinematic model, p' = R(psi) [u, v]
 with u, v random walks (Fossen 2011 ch. 11.3.4).  Its innovations are taken in the body frame, where the gains of
 the two axes (along and across the ship) are constant.
@@ -168,7 +174,7 @@ def observer_step(p: ObserverKernelParams, s: Record, meas6: np.ndarray, out6: n
         s.u = meas6[m.u]
         s.v = meas6[m.v]
         s.psi = meas6[m.theta]
-        s.r = meas6[m.r]
+        s.r = 0.0  # not the first (noisy) yaw-rate sample: see the module docstring
         s.xi = 0.0
         s.psi_w = 0.0
         s.b = 0.0

@@ -9,16 +9,19 @@ largest radius whose tangent points d_i = R_i tan(|Delta chi_i| / 2) fit (a leg 
 proportion).  A turn whose R_i is below the ship's tightest turn (``R_min``, the largest rudder) cannot be sailed
 inside its legs: :func:`route_feasibility` names it.
 
-Wheel-over: the path direction chi_p is taken ``wheel_over_T * T(U) * U = wheel_over_T * T' * L`` metres ahead of
-the ship's nearest point along the route, so the ship starts each turn that far before the arc's tangent point,
-since it needs about its Nomoto time constant to build up its rate of turn (the pilots' wheel-over point; Fossen
-2011 ch. 10.3.2).  The cross-track error is the one to the segment the ship is on.
+Wheel-over: the path direction chi_p is taken ``wheel_over_T * T(U_w) * V_g = wheel_over_T * T' * L * V_g / U_w``
+metres ahead of the ship's nearest point along the route (U_w the speed through the water, V_g over ground), so
+the ship starts each turn ``wheel_over_T`` Nomoto time constants before the arc's tangent point, since it needs
+about its Nomoto time constant to build up its rate of turn (the pilots' wheel-over point; Fossen 2011 ch. 10.3.2).
+The leads are set in the ship's own time and laid out over ground: the look-ahead Delta and the cross-track lead
+get the same factor V_g / U_w (within 0.5-2; exactly 1 without a current).  The cross-track error is the one to
+the segment the ship is on.
 
 ILOS on the current segment (Borhaug, Pavlov & Pettersen 2008; Fossen 2011 eq. 10.73-10.74), interface frame::
 
     e       cross-track error, positive to the left of the path (m)
     chi_p   the path's direction at the ship's nearest point (rad from east CCW)
-    Delta   = clip(lookahead_L * L + lookahead_s * U, Delta_min, Delta_max)        (m)
+    Delta   = clip(lookahead_L * L + lookahead_s * U, Delta_min, Delta_max) V_g / U_w        (m)
     psi_d   = chi_p - atan(e / Delta) - beta,   beta = atan2(v, u)
 
 with u, v the estimated body-frame velocity over ground, so beta holds the current's crab angle.  With the current
@@ -38,7 +41,7 @@ the measurements.)  After the final leg's end line the ship is steered straight 
 back rather than sail away).
 
 Approach terms (docs/gnc.md): ``cte_lead_T`` takes the approach angle on the error predicted
-T_lead = cte_lead_T T' L / U ahead, e + T_lead U sin(course over ground - chi_here), chi_here the path's direction
+T_lead = cte_lead_T T' L / U_w ahead, e + T_lead V_g sin(course over ground - chi_here), chi_here the path's direction
 at the nearest point.  Kick ahead: while
 |wrap(psi_d - psi)| > ``kick_angle`` the desired speed is raised to ``kick_speed_ratio`` times the set speed (at most
 the full-ahead speed n_max / rev_per_speed).
@@ -453,35 +456,31 @@ def _tangent_ahead(segs: np.ndarray, k: int, along: float, lead: float) -> float
 
 
 @numba.njit(cache=True)
-def _crab_parts(p: PathKernelParams, theta: float, u: float, v: float, chi_los: float) -> tuple[float, float]:
-    """The crab angle of the LOS heading in two parts (rad): the drift measured from the estimate (u, v over ground,
-    m/s) and the known current's share for the LOS course ``chi_los`` (see the module docstring).  Without
-    ``crab_known_current`` the first is atan2(v, u), the whole crab, and the second 0; with it the first is the
-    hull's own drift through the water and the second asin(c_perp / U_w), c_perp held within 0.95 U_w (a current
-    as fast as the ship across its course leaves no heading that holds the course).  Below 0.5 m/s both are 0."""
-    if not p.crab_known_current:
-        return (math.atan2(v, u) if math.sqrt(u * u + v * v) > 0.5 else 0.0), 0.0
+def _through_water(p: PathKernelParams, theta: float, u: float, v: float) -> tuple[float, float, float]:
+    """(u_w, v_w, U_w): the estimated body-frame velocity over ground (u, v, m/s) less the known current, and its
+    magnitude, the speed through the water, m/s."""
     u_c, v_c = earth_to_body(p.current_x, p.current_y, theta)
     u_w = u - u_c
     v_w = v - v_c
-    U_w = math.sqrt(u_w * u_w + v_w * v_w)
+    return u_w, v_w, math.sqrt(u_w * u_w + v_w * v_w)
+
+
+@numba.njit(cache=True)
+def _crab_parts(p: PathKernelParams, u: float, v: float, u_w: float, v_w: float, U_w: float, chi_los: float
+                ) -> tuple[float, float]:
+    """The crab angle of the LOS heading in two parts (rad): the drift measured from the estimate (u, v over ground,
+    m/s; u_w, v_w, U_w through the water, :func:`_through_water`) and the known current's share for the LOS course
+    ``chi_los`` (see the module docstring).  Without ``crab_known_current`` the first is atan2(v, u), the whole
+    crab, and the second 0; with it the first is the hull's own drift through the water and the second
+    asin(c_perp / U_w), c_perp held within 0.95 U_w (a current as fast as the ship across its course leaves no
+    heading that holds the course).  Below 0.5 m/s both are 0."""
+    if not p.crab_known_current:
+        return (math.atan2(v, u) if math.sqrt(u * u + v * v) > 0.5 else 0.0), 0.0
     if U_w <= 0.5:
         return 0.0, 0.0
     c_perp = -p.current_x * math.sin(chi_los) + p.current_y * math.cos(chi_los)
     ratio = min(max(c_perp / U_w, -0.95), 0.95)
     return math.atan2(v_w, u_w), math.asin(ratio)
-
-
-@numba.njit(cache=True)
-def _ground_ratio(p: PathKernelParams, theta: float, u: float, v: float, U: float) -> float:
-    """The ship's speed over ground ``U`` over its speed through the water (the estimate (u, v) over ground, m/s,
-    less the known current), within 0.5-2: the factor that turns a lead set in the ship's own time (its Nomoto T at
-    its speed through the water) into metres along the ground.  Exactly 1 without a current."""
-    if U <= 0.5:
-        return 1.0
-    u_c, v_c = earth_to_body(p.current_x, p.current_y, theta)
-    U_w = math.sqrt((u - u_c) ** 2 + (v - v_c) ** 2)
-    return min(max(U / max(U_w, 0.5), 0.5), 2.0)
 
 
 @numba.njit(cache=True)
@@ -509,7 +508,10 @@ def path_step(p: PathKernelParams, s: Record, x: float, y: float, theta: float, 
         if reached_waypoint(x, y, xf, yf, p.R_w_final) or (
             p.end_at_final_line and missed_waypoint(x, y, wps[n - 2, 0], wps[n - 2, 1], xf, yf)):
             s.finished = True
-    ground = _ground_ratio(p, theta, u, v, U)
+    u_w, v_w, U_w = _through_water(p, theta, u, v)
+    # the leads are set in the ship's own time (its T at its speed through the water) and laid out over ground:
+    # times V_g / U_w, within 0.5-2 (exactly 1 without a current)
+    ground = min(max(U / max(U_w, 0.5), 0.5), 2.0) if U > 0.5 else 1.0
     chi = _tangent_ahead(segs, k, along, ground * p.wheel_over_s)  # wheel-over: the path's direction lead m ahead
     delta = p.L * p.lookahead_L + p.lookahead_s * U
     if delta < p.lookahead_min:
@@ -523,7 +525,7 @@ def path_step(p: PathKernelParams, s: Record, x: float, y: float, theta: float, 
         e = 0.0
     z_lead = e
     if p.cte_lead > 0.0 and U > 0.5 and not turning_back:
-        # the error predicted T_lead = cte_lead_T T' L / U ahead: e + T_lead U sin(course over ground - chi)
+        # the error predicted T_lead = cte_lead_T T' L / U_w ahead: e + T_lead V_g sin(course over ground - chi)
         z_lead += ground * p.cte_lead * math.sin(theta + math.atan2(v, u) - chi_here)
     if p.cte_rate_lead > 0.0 and U > 0.5 and not turning_back:
         # and the ship's turning relative to the path's: U T_r^2 (r - r_path) / 2, T_r = cte_rate_lead_T T' L / U
@@ -538,7 +540,7 @@ def path_step(p: PathKernelParams, s: Record, x: float, y: float, theta: float, 
     chi_look = chi - approach
     beta = 0.0
     if p.crab:
-        b_now, share = _crab_parts(p, theta, u, v, chi_look)
+        b_now, share = _crab_parts(p, u, v, u_w, v_w, U_w, chi_look)
         if not s.initialised:
             s.beta = b_now
         s.beta += wrap_pi(b_now - s.beta)  # the measured drift, unwrapped across +-pi as a state

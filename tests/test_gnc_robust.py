@@ -709,3 +709,39 @@ def test_a_turn_planned_in_a_following_current_is_wider_than_in_a_head_current()
     assert still == pytest.approx(PathParams().radius_factor * model.R_turn, rel=1e-9)
     follow, stem = radius((1.0, 0.5)), radius((-1.0, -0.5))
     assert follow > 1.2 * still and stem < 0.9 * still
+    # the circle is the design circle grown by the mean of the turn's growths (not their widest), at least the
+    # feasible radius (the stemming current's 209 m circle is below the tanker's 1.05 R_min = 271 m)
+    from shipsim.gnc.robust.path import current_turn_growth, turn_growths
+
+    chi_out = math.atan2(2598.1, 1500.0)
+    for c, got in (((1.0, 0.5), follow), ((-1.0, -0.5), stem)):
+        growths = turn_growths(0.0, chi_out, c[0] / 4.0, c[1] / 4.0)
+        planned = max(still * float(np.mean(growths)), PathParams().feasible_factor * model.R_min)
+        assert got == pytest.approx(planned, rel=1e-9)
+    widest = still * current_turn_growth(0.0, chi_out, 0.25, 0.125)
+    assert follow < widest - 10.0  # the widest growth's circle would be wider still
+
+
+def test_the_look_ahead_and_the_cross_track_lead_are_laid_out_over_ground() -> None:
+    """On a leg east, 40 m left of it, heading along it: the LOS point (returned) is Delta ahead, Delta = lookahead_L
+    L V_g / U_w (1.25 Delta with 1 m/s of current along the leg at 4 m/s through the water, 0.75 stemming it).
+    Heading 5 deg off the leg on it: the cross-track lead's lateral distance cte_lead_T T' L (V_g / U_w) sin 5 deg
+    over the same Delta gives the same approach angle with or without the current (both get the factor)."""
+    m = identify_manoeuvring(load_vessel("tanker_l186"))
+    pp = PathParams(kick_angle=0.0, crab_compensation=False)
+    delta0 = pp.lookahead_L * m.L
+    lead = pp.cte_lead_T * m.T_prime * m.L
+    wp = np.array([[0.0, 0.0, 4.0], [20000.0, 0.0, 4.0]])
+    for c, factor in ((0.0, 1.0), (1.0, 1.25), (-1.0, 0.75)):
+        g = PathGuidance(wp, m, pp, current=(c, 0.0))
+        out = g.step(2000.0, 40.0, 0.0, 4.0 + c, 0.0)
+        d = math.hypot(out.x_los - 2000.0, out.y_los - 40.0)
+        assert d == pytest.approx(factor * delta0, rel=1e-9)
+        assert math.atan2(out.y_los - 40.0, out.x_los - 2000.0) == pytest.approx(-math.atan(40.0 / d), abs=1e-12)
+        g.reset()
+        off = math.radians(5.0)
+        out = g.step(2000.0, 0.0, off, 4.0 + c, 0.0)  # u over ground along the body axis: U_w 4 m/s on the leg
+        approach = -math.atan2(out.y_los, out.x_los - 2000.0)
+        u_c, v_c = c * math.cos(off), -c * math.sin(off)
+        ratio = math.hypot(4.0 + c, 0.0) / math.hypot(4.0 + c - u_c, -v_c)
+        assert approach == pytest.approx(math.atan(ratio * lead * math.sin(off) / (ratio * delta0)), rel=1e-9)

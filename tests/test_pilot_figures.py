@@ -108,12 +108,12 @@ def test_generated_scenarios_keep_their_stated_rules(seed: int) -> None:
         need = (tangent[i - 1] if i > 0 else 0.0) + (tangent[i] if i < len(tangent) else 0.0)
         assert leg >= need + 3.0 * v.L_pp - 1e-6
     assert env.current.speed <= min(1.5, MAX_CROSS_CURRENT * speed) + 1e-12
-    assert env.waves is None or env.waves.height <= min(2.5, 0.4 * h) + 1e-12
+    assert env.waves.height <= min(2.5, 0.4 * h) + 1e-12
     windy = environment_from_dict({"water_depth": h, "wind": env.wind.model_dump(mode="json")}, "check")
     if env.wind.speed >= 0.5:
         worst = max(abs(straight_course(v, windy, speed, heading=float(c)).rudder_deg) for c in chis)
         assert worst <= math.degrees(MAX_STEADY_RUDDER * v.rudder.max_angle) + 1e-6
-    if env.waves is not None:  # the wind and the waves' mean drift together
+    if env.waves.height > 0.0:  # the wind and the waves' mean drift together (seed 10005's sea is scaled by it)
         sea = environment_from_dict({"water_depth": h, "wind": env.wind.model_dump(mode="json"),
                                      "waves": env.waves.model_dump(mode="json")}, "check")
         steady = [straight_course(v, sea, speed, heading=float(c)) for c in chis]

@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -51,7 +52,7 @@ from shipsim.environment import environment_from_dict
 from shipsim.identification import default_speed, identify_manoeuvring
 from shipsim.scenario import Scenario, scenario_from_dict
 from shipsim.steady import straight_course
-from shipsim.vessel import load_vessel
+from shipsim.vessel import Vessel, load_vessel
 from shipsim.vessel.shallow import shallow_water_vessel
 
 GENERATOR_VERSION = 2
@@ -63,7 +64,8 @@ MAX_CROSS_CURRENT = 0.34
 MAX_STEADY_RUDDER = 0.5
 """Largest steady rudder in the scenario's wind and waves' mean drift, over the rudder limit."""
 MAX_WIND_RUDDER = MAX_STEADY_RUDDER
-"""The name of :data:`MAX_STEADY_RUDDER` before the waves' drift joined the rule (generator version 1)."""
+"""Deprecated: the name of :data:`MAX_STEADY_RUDDER` before the waves' drift joined the rule (generator version
+1), kept for scripts that import it."""
 TUNING_SEEDS = range(0, 1000)
 """The seeds a pilot may be tuned on; report on seeds from 10000 on."""
 
@@ -72,11 +74,10 @@ def _leg_heading(p: tuple[float, float], q: tuple[float, float]) -> float:
     return math.atan2(q[1] - p[1], q[0] - p[0])
 
 
-def _steady_rudder(vessel_name: str, depth: float, speed: float, wind: dict[str, float], headings: list[float],
+def _steady_rudder(v: Vessel, depth: float, speed: float, wind: dict[str, float], headings: list[float],
                   waves: dict[str, float] | None = None) -> float:
-    """The largest steady rudder (rad) over the legs' headings in ``wind`` and, if given, the mean drift of
-    ``waves`` (no current; the drift of the spectrum's components drawn with seed 0)."""
-    v = load_vessel(vessel_name)
+    """The largest steady rudder (rad) of ship ``v`` over the legs' headings in ``wind`` and, if given, the mean
+    drift of ``waves`` (no current; the drift of the spectrum's components drawn with seed 0)."""
     conf: dict[str, Any] = {"water_depth": depth, "wind": wind}
     if waves is not None:
         conf["waves"] = waves
@@ -86,6 +87,15 @@ def _steady_rudder(vessel_name: str, depth: float, speed: float, wind: dict[str,
         s = straight_course(v, env, speed, heading=h)
         worst = max(worst, abs(math.radians(s.rudder_deg)) if s.converged else math.inf)
     return worst
+
+
+def _scaled_down(value: float, floor: float, fits: Callable[[float], bool]) -> float:
+    """``value`` times 0.8 until ``fits(value)`` or it falls below ``floor`` (at most 20 times)."""
+    for _ in range(20):
+        if value < floor or fits(value):
+            break
+        value *= 0.8
+    return value
 
 
 def generated_scenario(seed: int, autopilot: str = "robust") -> Scenario:
@@ -121,18 +131,14 @@ def generated_scenario(seed: int, autopilot: str = "robust") -> Scenario:
     tp = float(rng.uniform(5.0, 10.0))
     wave_dir = float(rng.uniform(0.0, 360.0))
     run_seed = int(rng.integers(0, 2**62))
-    wind = {"speed": w_speed, "toward_deg": w_dir}
     half = MAX_STEADY_RUDDER * v.rudder.max_angle
-    for _ in range(20):  # scale the wind down until the steady course needs at most half the rudder
-        if w_speed < 0.5 or _steady_rudder(ship, depth, speed, wind, headings) <= half:
-            break
-        w_speed *= 0.8
-        wind = {"speed": w_speed, "toward_deg": w_dir}
-    for _ in range(20):  # then the sea down until the wind and the waves' mean drift together need at most that
-        if hs <= 0.05 or _steady_rudder(ship, depth, speed, wind, headings,
-                                        {"height": hs, "period": tp, "toward_deg": wave_dir}) <= half:
-            break
-        hs *= 0.8
+    # the wind scaled down until the steady course needs at most half the rudder, then the sea until the wind and
+    # the waves' mean drift together need at most that
+    w_speed = _scaled_down(w_speed, 0.5, lambda w: _steady_rudder(
+        v, depth, speed, {"speed": w, "toward_deg": w_dir}, headings) <= half)
+    wind = {"speed": w_speed, "toward_deg": w_dir}
+    hs = _scaled_down(hs, 0.05, lambda h: _steady_rudder(
+        v, depth, speed, wind, headings, {"height": h, "period": tp, "toward_deg": wave_dir}) <= half)
     env: dict[str, Any] = {"name": f"generated_{seed}", "water_depth": depth,
                            "current": {"speed": c_speed, "toward_deg": c_dir}, "wind": wind}
     if hs > 0.05:

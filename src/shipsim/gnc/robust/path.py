@@ -21,7 +21,7 @@ ILOS on the current segment (Borhaug, Pavlov & Pettersen 2008; Fossen 2011 eq. 1
 
     e       cross-track error, positive to the left of the path (m)
     chi_p   the path's direction at the ship's nearest point (rad from east CCW)
-    Delta   = clip(lookahead_L * L + lookahead_s * U, Delta_min, Delta_max) V_g / U_w        (m)
+    Delta   = clip(lookahead_L * L * V_g / U_w + lookahead_s * V_g, Delta_min, Delta_max)        (m)
     psi_d   = chi_p - atan(e / Delta) - beta,   beta = atan2(v, u)
 
 with u, v the estimated body-frame velocity over ground, so beta holds the current's crab angle.  With the current
@@ -347,8 +347,9 @@ class PathKernelParams(NamedTuple):
 class PathParams(StrictModel):
     """ILOS and turn-anticipation settings; lengths scale with the ship (see the module docstring)."""
 
-    lookahead_L: float = Field(default=1.99, ge=0.0, le=20.0, description="look-ahead per ship length, -")
-    lookahead_s: float = Field(default=0.0, ge=0.0, le=600.0, description="look-ahead per speed, s")
+    lookahead_L: float = Field(default=1.99, ge=0.0, le=20.0,
+                               description="look-ahead per ship length, -, times V_g / U_w (laid out over ground)")
+    lookahead_s: float = Field(default=0.0, ge=0.0, le=600.0, description="look-ahead per speed over ground, s")
     lookahead_min_L: float = Field(default=0.8, gt=0.0, le=20.0, description="smallest look-ahead over L, -")
     lookahead_max_L: float = Field(default=4.0, gt=0.0, le=50.0, description="largest look-ahead over L, -")
     cte_lead_T: float = Field(
@@ -371,7 +372,8 @@ class PathParams(StrictModel):
     max_intercept: float = Field(default=math.radians(90.0), gt=0.0, le=math.pi / 2,
                                  description="largest angle the LOS steers toward the path, rad")
     wheel_over_T: float = Field(default=0.4, ge=0.0, le=5.0,
-                                description="wheel-over lead per Nomoto time constant, - (lead = this * T(U) * U)")
+                                description="wheel-over lead per Nomoto time constant, - (lead = this * T(U_w) * V_g,"
+                                " U_w the speed through the water, V_g over ground)")
     feasible_factor: float = Field(default=1.05, ge=1.0, le=5.0,
                                    description="radius of a turn the legs are too short for, over R_min, -")
     radius_factor: float = Field(default=1.03, ge=0.5, le=5.0,
@@ -400,6 +402,8 @@ class PathParams(StrictModel):
         R_design: float | Callable[[float, float], float] = R0
         if c > 0.0 and u_low > 0.5:
             def R_design(chi_in: float, chi_out: float) -> float:
+                # the mean over nine headings evenly over the turn: a measured choice (docs/gnc.md), close to,
+                # not equal to, the arc-length mean that would give the turn's equivalent circle exactly
                 return R0 * float(np.mean(turn_growths(chi_in, chi_out, cx / u_low, cy / u_low)))
         segments = smooth_route(waypoints, R_design, self.feasible_factor * model.R_min)
         return PathKernelParams(
@@ -510,15 +514,14 @@ def path_step(p: PathKernelParams, s: Record, x: float, y: float, theta: float, 
             s.finished = True
     u_w, v_w, U_w = _through_water(p, theta, u, v)
     # the leads are set in the ship's own time (its T at its speed through the water) and laid out over ground:
-    # times V_g / U_w, within 0.5-2 (exactly 1 without a current)
-    ground = min(max(U / max(U_w, 0.5), 0.5), 2.0) if U > 0.5 else 1.0
+    # times V_g / U_w, within 0.5-2 (both speeds floored at 0.5 m/s: exactly 1 without a current)
+    ground = min(max(max(U, 0.5) / max(U_w, 0.5), 0.5), 2.0)
     chi = _tangent_ahead(segs, k, along, ground * p.wheel_over_s)  # wheel-over: the path's direction lead m ahead
-    delta = p.L * p.lookahead_L + p.lookahead_s * U
+    delta = p.L * p.lookahead_L * ground + p.lookahead_s * U  # lookahead_s s at the speed over ground
     if delta < p.lookahead_min:
         delta = p.lookahead_min
     elif delta > p.lookahead_max:
         delta = p.lookahead_max
-    delta *= ground
     turning_back = last and remaining < 0.0  # past the final waypoint's line outside R_w_final: turn back to it
     if turning_back:
         chi = math.atan2(yf - y, xf - x)
@@ -528,9 +531,9 @@ def path_step(p: PathKernelParams, s: Record, x: float, y: float, theta: float, 
         # the error predicted T_lead = cte_lead_T T' L / U_w ahead: e + T_lead V_g sin(course over ground - chi)
         z_lead += ground * p.cte_lead * math.sin(theta + math.atan2(v, u) - chi_here)
     if p.cte_rate_lead > 0.0 and U > 0.5 and not turning_back:
-        # and the ship's turning relative to the path's: U T_r^2 (r - r_path) / 2, T_r = cte_rate_lead_T T' L / U
+        # and the ship's turning relative to the path's: V_g T_r^2 (r - r_path) / 2, T_r = cte_rate_lead_T T' L / U_w
         r_path = segs[k, SEG_DIR] * U / segs[k, SEG_R] if segs[k, SEG_KIND] != 0.0 else 0.0
-        t_r = p.cte_rate_lead / U
+        t_r = p.cte_rate_lead / max(U_w, 0.5)
         z_lead += 0.5 * U * t_r * t_r * (r - r_path) * math.cos(theta + math.atan2(v, u) - chi_here)
     approach = math.atan(z_lead / delta)
     if approach > p.max_intercept:

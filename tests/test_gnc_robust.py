@@ -646,12 +646,15 @@ def test_the_kick_raises_the_speed_order_while_the_heading_is_far_off() -> None:
     assert g2.step(2000.0, 0.0, math.radians(45.0), 5.0, 0.0).u_d == pytest.approx(m.n_max / m.rev_per_speed)
 
 
-def test_current_turn_growth_is_the_widest_over_ground_curvature_of_a_steady_turn_in_a_current() -> None:
+def test_turn_growths_are_the_over_ground_curvature_of_a_steady_turn_in_a_current() -> None:
     """Independent check: integrate the track over ground of a ship turning at a steady rate r = U / R through the
     water in a uniform current (x' = U cos psi + c_x, y' = U sin psi + c_y, psi' = r), take its radius of
     curvature from finite differences of the positions, and compare the widest over a 90 deg turn with the
     formula's (exact; the difference is the finite differences' and the formula's nine headings: 0.5 %)."""
-    from shipsim.gnc.robust.path import current_turn_growth, turn_growths
+    from shipsim.gnc.robust.path import turn_growths
+
+    def current_turn_growth(*a: float) -> float:  # the widest over the turn
+        return float(np.max(turn_growths(*a)))
 
     U, R, dt = 4.0, 400.0, 0.05
     for c, toward in ((1.2, 0.0), (1.2, math.pi / 2), (1.2, -2.5), (0.6, 1.0)):
@@ -711,14 +714,14 @@ def test_a_turn_planned_in_a_following_current_is_wider_than_in_a_head_current()
     assert follow > 1.2 * still and stem < 0.9 * still
     # the circle is the design circle grown by the mean of the turn's growths (not their widest), at least the
     # feasible radius (the stemming current's 209 m circle is below the tanker's 1.05 R_min = 271 m)
-    from shipsim.gnc.robust.path import current_turn_growth, turn_growths
+    from shipsim.gnc.robust.path import turn_growths
 
     chi_out = math.atan2(2598.1, 1500.0)
     for c, got in (((1.0, 0.5), follow), ((-1.0, -0.5), stem)):
         growths = turn_growths(0.0, chi_out, c[0] / 4.0, c[1] / 4.0)
         planned = max(still * float(np.mean(growths)), PathParams().feasible_factor * model.R_min)
         assert got == pytest.approx(planned, rel=1e-9)
-    widest = still * current_turn_growth(0.0, chi_out, 0.25, 0.125)
+    widest = still * float(np.max(turn_growths(0.0, chi_out, 0.25, 0.125)))
     assert follow < widest - 10.0  # the widest growth's circle would be wider still
 
 

@@ -446,8 +446,8 @@ def _run_dask_on(study: Study, todo: Iterable[int], address: str, workers: int, 
                 if not futures:
                     alone = send([suspects.popleft()])
                 return
-            while queue and len(futures) < 2 * slots:
-                send([queue.popleft() for _ in range(min(len(queue), _dask_chunk(len(queue), slots)))])
+            while queue and len(futures) < _IN_FLIGHT_PER_WORKER * slots:
+                send([queue.popleft() for _ in range(_dask_chunk(len(queue), slots))])
 
         submit()
         for fut in ready:

@@ -214,7 +214,7 @@ def plot_excursions(summary: StudySummary, path: Path) -> Path:
     k = worst_bin(summary)
     fig, ax = plt.subplots(figsize=(8, 4))
     if k is not None:
-        stack = summary.bin_stack()
+        stack = summary.stack
         assert stack is not None  # a worst bin means runs
         port, stbd = stack.port_m[:, k], stack.stbd_m[:, k]
         bins = max(5, min(40, int(math.sqrt(len(port)) * 2)))

@@ -43,14 +43,15 @@ def wilson_interval(k: int, n: int, z: float = Z95) -> tuple[float, float]:
     return lo, hi
 
 
-def _nanpercentile(a: np.ndarray, q: float) -> np.ndarray:
-    """``np.nanpercentile(a, q, axis=0)``, the same numbers, faster: the columns without NaN (the bins every run
-    reached) in one vectorized ``np.percentile`` (numpy takes the NaN path one column at a time)."""
+def _nanpercentiles(a: np.ndarray, q: tuple[int, ...]) -> np.ndarray:
+    """``np.nanpercentile(a, q, axis=0)`` (one row per quantile of ``q``), the same numbers, faster: the columns
+    without NaN (the bins every run reached) in one vectorized ``np.percentile`` (numpy takes the NaN path one column
+    at a time), and every quantile in one call (each column partitioned once)."""
     full = ~np.isnan(a).any(axis=0)
-    out = np.empty(a.shape[1])
-    out[full] = np.percentile(a[:, full], q, axis=0)
+    out = np.empty((len(q), a.shape[1]))
+    out[:, full] = np.percentile(a[:, full], q, axis=0)
     if not full.all():
-        out[~full] = np.nanpercentile(a[:, ~full], q, axis=0)
+        out[:, ~full] = np.nanpercentile(a[:, ~full], q, axis=0)
     return out
 
 
@@ -88,8 +89,8 @@ class BinStack:
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN bins give NaN, on purpose
             for name, col in (("port", "port_m"), ("stbd", "stbd_m"), ("swept_width", "width_m")):
-                for q in QUANTILES:
-                    out[f"{name}_p{q}_m"] = _nanpercentile(stack[col], q)
+                for q, row in zip(QUANTILES, _nanpercentiles(stack[col], QUANTILES), strict=True):
+                    out[f"{name}_p{q}_m"] = row
                 out[f"{name}_max_m"] = np.nanmax(stack[col], axis=0)
         for q in QUANTILES[1:]:
             out[f"width_p{q}_m"] = out[f"port_p{q}_m"] + out[f"stbd_p{q}_m"]
@@ -105,11 +106,6 @@ class BinStack:
         out["contact_ci95_low"] = [c[0] for c in ci]
         out["contact_ci95_high"] = [c[1] for c in ci]
         return out
-
-
-def bin_statistics(outcomes: list[RunOutcome]) -> pd.DataFrame:
-    """The per-bin table over ``outcomes`` (all of the same study), see the module docstring."""
-    return BinStack.of(outcomes).table()
 
 
 def _finite_max(s: pd.Series) -> float | None:
@@ -158,14 +154,8 @@ class StudySummary:
     out: str | None = None
     extra: dict[str, Any] = field(default_factory=dict)
     stack: BinStack | None = field(default=None, repr=False)
-    """The completed runs' bins stacked (:meth:`bin_stack`)."""
-
-    def bin_stack(self) -> BinStack | None:
-        """The completed runs' per-bin figures as arrays (one row per run in :attr:`outcomes`' order), or None
-        without runs."""
-        if self.stack is None and self.outcomes:
-            self.stack = BinStack.of(self.outcomes)
-        return self.stack
+    """The completed runs' per-bin figures as arrays (one row per run in :attr:`outcomes`' order), None without
+    runs."""
 
     def warnings(self) -> list[dict[str, Any]]:
         """The distinct range warnings of the completed runs, in the order first met, each with the number of runs
@@ -234,4 +224,4 @@ def summarize(study: Study, outcomes: list[RunOutcome], failed: dict[int, str] |
     )
 
 
-__all__ = ["QUANTILES", "BinStack", "StudySummary", "bin_statistics", "summarize", "wilson_interval"]
+__all__ = ["QUANTILES", "BinStack", "StudySummary", "summarize", "wilson_interval"]

@@ -214,12 +214,6 @@ def turn_growths(chi_in: float, chi_out: float, cx_u: float, cy_u: float, sample
     return np.asarray((1.0 + 2.0 * a + q) ** 1.5 / np.maximum(1.0 + a, 1e-3), dtype=np.float64)
 
 
-def current_turn_growth(chi_in: float, chi_out: float, cx_u: float, cy_u: float, samples: int = 9) -> float:
-    """The widest of :func:`turn_growths` over the turn: the growth of the circle a ship at a steady rudder
-    needs to sail the whole turn without more rudder anywhere."""
-    return float(np.max(turn_growths(chi_in, chi_out, cx_u, cy_u, samples)))
-
-
 def smooth_route(waypoints: np.ndarray, R_design: float | Callable[[float, float], float], R_feasible: float = 0.0,
                  share: float = 1.0) -> np.ndarray:
     """The segment table (float64[n_seg, SEG_FIELDS]) of a checked waypoint table: straight lines joined by arcs.
@@ -621,7 +615,6 @@ __all__ = [
     "PathKernelParams",
     "PathParams",
     "TurnCheck",
-    "current_turn_growth",
     "path_step",
     "route_feasibility",
     "smooth_route",
